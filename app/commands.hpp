@@ -1,0 +1,16 @@
+// The subcommands of `evdenoise`; each registers itself on the top-level CLI11 app and runs
+// when chosen. Every run returns the process exit code.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <functional>
+
+namespace evd::app {
+
+using Runner = std::function<int()>;
+
+Runner add_info_command(CLI::App& app);
+Runner add_convert_command(CLI::App& app);
+Runner add_generate_command(CLI::App& app);
+
+}  // namespace evd::app

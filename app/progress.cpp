@@ -1,0 +1,35 @@
+#include "app/progress.hpp"
+
+#include <cstdio>
+#include <unistd.h>
+
+namespace evd::app {
+
+Progress::Progress(std::string label, std::uint64_t total_bytes)
+    : label_(std::move(label)), total_(total_bytes), enabled_(isatty(fileno(stderr)) != 0),
+      start_(std::chrono::steady_clock::now()), last_(start_) {}
+
+Progress::~Progress() { finish(); }
+
+void Progress::update(std::uint64_t done, std::uint64_t events) {
+  if (!enabled_) return;
+  const auto now = std::chrono::steady_clock::now();
+  if (now - last_ < std::chrono::milliseconds(200)) return;
+  last_ = now;
+  const double seconds = std::chrono::duration<double>(now - start_).count();
+  const double fraction = total_ ? static_cast<double>(done) / static_cast<double>(total_) : 0.0;
+  const int bar = static_cast<int>(fraction * 30);
+  std::fprintf(stderr, "\r%s [%-30.*s] %5.1f%%  %llu events  %.1f Mev/s ", label_.c_str(), bar,
+               "##############################", 100.0 * fraction, static_cast<unsigned long long>(events),
+               seconds > 0 ? static_cast<double>(events) / seconds / 1e6 : 0.0);
+  std::fflush(stderr);
+}
+
+void Progress::finish() {
+  if (!enabled_ || finished_) return;
+  finished_ = true;
+  std::fprintf(stderr, "\r%80s\r", "");
+  std::fflush(stderr);
+}
+
+}  // namespace evd::app

@@ -1,0 +1,31 @@
+# io/: event core types, format detection, streaming readers and writers.
+
+# FlatBuffers headers for AEDAT 4.0, generated at build time by Debian's flatc from our schemas.
+set(EVD_FBS io_header event_packet file_data_table frame)
+set(EVD_FBS_OUT ${CMAKE_CURRENT_BINARY_DIR}/generated)
+set(EVD_FBS_HEADERS)
+foreach(schema ${EVD_FBS})
+  set(src ${CMAKE_CURRENT_SOURCE_DIR}/formats/aedat4/${schema}.fbs)
+  set(out ${EVD_FBS_OUT}/${schema}_generated.h)
+  add_custom_command(OUTPUT ${out}
+    COMMAND ${FLATC} --cpp --scoped-enums --no-warnings -o ${EVD_FBS_OUT} ${src}
+    DEPENDS ${src}
+    COMMENT "flatc: ${schema}.fbs")
+  list(APPEND EVD_FBS_HEADERS ${out})
+endforeach()
+add_custom_target(evdenoise_io_flatbuffers DEPENDS ${EVD_FBS_HEADERS})
+
+add_library(evdenoise_io STATIC
+  event.cpp error.cpp format.cpp reader.cpp writer.cpp summary.cpp
+  detail/byte_source.cpp detail/file_sink.cpp detail/compression.cpp
+  formats/text.cpp formats/aedat2.cpp formats/libcaer.cpp formats/aedat4.cpp
+  formats/prophesee.cpp formats/hdf5.cpp formats/mat.cpp)
+add_dependencies(evdenoise_io evdenoise_io_flatbuffers)
+target_include_directories(evdenoise_io
+  PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<INSTALL_INTERFACE:include/evdenoise>
+  PRIVATE ${EVD_FBS_OUT} ${HDF5_INCLUDE_DIRS})
+target_link_libraries(evdenoise_io
+  PUBLIC spdlog::spdlog
+  PRIVATE flatbuffers::flatbuffers pugixml::pugixml PkgConfig::LZ4 zstd::libzstd_shared
+          ${HDF5_C_LIBRARIES} PkgConfig::MATIO)
+set_target_properties(evdenoise_io PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -1,0 +1,63 @@
+#include "io/detail/file_sink.hpp"
+
+#include <cerrno>
+#include <cstring>
+
+#include "io/error.hpp"
+
+namespace evd::detail {
+
+FileSink::FileSink(const std::string& path) : path_(path) {
+  file_ = std::fopen(path.c_str(), "wb");
+  if (!file_) throw FormatError(path, 0, std::string("cannot create: ") + std::strerror(errno));
+  buffer_.reserve(1 << 20);
+}
+
+FileSink::~FileSink() {
+  if (file_) std::fclose(file_);
+}
+
+void FileSink::write(const void* data, std::size_t n) {
+  if (!file_) throw FormatError(path_, written_, "write after close");
+  const char* p = static_cast<const char*>(data);
+  if (buffer_.size() + n > buffer_.capacity()) flush();
+  if (n >= buffer_.capacity()) {
+    if (std::fwrite(p, 1, n, file_) != n) throw FormatError(path_, written_, std::string("write failed: ") + std::strerror(errno));
+  } else {
+    buffer_.insert(buffer_.end(), p, p + n);
+  }
+  written_ += n;
+}
+
+void FileSink::flush() {
+  if (buffer_.empty()) return;
+  if (std::fwrite(buffer_.data(), 1, buffer_.size(), file_) != buffer_.size())
+    throw FormatError(path_, written_, std::string("write failed: ") + std::strerror(errno));
+  buffer_.clear();
+}
+
+void FileSink::patch(std::uint64_t offset, const void* data, std::size_t n) {
+  flush();
+  std::fflush(file_);
+  if (std::fseek(file_, static_cast<long>(offset), SEEK_SET) != 0 || std::fwrite(data, 1, n, file_) != n)
+    throw FormatError(path_, offset, "cannot patch the header");
+  std::fseek(file_, 0, SEEK_END);
+}
+
+void FileSink::close() {
+  if (!file_) return;
+  flush();
+  const bool ok = std::fclose(file_) == 0;
+  file_ = nullptr;
+  if (!ok) throw FormatError(path_, written_, std::string("close failed: ") + std::strerror(errno));
+}
+
+void check_event(const std::string& path, const Geometry& geometry, const Event& e, std::uint64_t index) {
+  if (!geometry.contains(e.x, e.y))
+    throw FormatError(path, index,
+                      "event (" + std::to_string(e.x) + ", " + std::to_string(e.y) + ") lies outside the geometry " +
+                          geometry.to_string(),
+                      "event index");
+}
+
+}  // namespace evd::detail

@@ -1,0 +1,12 @@
+#include "io/error.hpp"
+
+namespace evd {
+
+FormatError::FormatError(std::string file, std::uint64_t offset, const std::string& problem,
+                         std::string unit)
+    : std::runtime_error(file + ": " + unit + " " + std::to_string(offset) + ": " + problem),
+      file_(std::move(file)),
+      offset_(offset),
+      problem_(problem) {}
+
+}  // namespace evd

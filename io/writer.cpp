@@ -1,0 +1,30 @@
+#include "io/writer.hpp"
+
+#include "io/detail/formats.hpp"
+
+namespace evd {
+
+std::unique_ptr<EventWriter> open_writer(const std::string& path, const WriterOptions& options) {
+  Format format = options.format;
+  if (format == Format::unknown) format = detect_format_by_extension(path);
+  if (!options.geometry.known()) throw FormatError(path, 0, "a writer needs the sensor geometry");
+  switch (format) {
+    case Format::text:
+    case Format::csv: return detail::make_text_writer(path, format, options);
+    case Format::aedat2: return detail::make_aedat2_writer(path, options);
+    case Format::aedat4: return detail::make_aedat4_writer(path, options);
+    case Format::evt2: return detail::make_evt2_writer(path, options);
+    case Format::dat: return detail::make_dat_writer(path, options);
+    case Format::hdf5: return detail::make_hdf5_writer(path, options);
+    case Format::mat: return detail::make_mat_writer(path, options);
+    case Format::evt3:
+      if (options.format == Format::unknown)  // ".raw" names EVT 2.0 when writing: our RAW writer
+        return detail::make_evt2_writer(path, options);
+      [[fallthrough]];
+    default: break;
+  }
+  throw FormatError(path, 0, "cannot write format '" + std::string(format_name(format)) +
+                                 "'; writable: text, csv, aedat2, aedat4, evt2, dat, hdf5, mat");
+}
+
+}  // namespace evd
