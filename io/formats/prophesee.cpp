@@ -322,10 +322,19 @@ class Evt2Writer final : public EventWriter {
         throw FormatError(sink_.path(), events_written_, "EVT 2.0 needs events in time order", "event index");
       previous_t_ = e.t;
       const std::int64_t rel = e.t - origin_;
-      const std::int64_t high = (rel >> 6) & 0x0FFFFFFF;
       if (!any_time_high_ || rel - last_high_t_ >= 64) {
-        store_le32(word, (0x8u << 28) | static_cast<std::uint32_t>(high));
-        bytes.insert(bytes.end(), word, word + 4);
+        const auto put_time_high = [&](std::uint32_t high) {
+          store_le32(word, (0x8u << 28) | high);
+          bytes.insert(bytes.end(), word, word + 4);
+        };
+        // A reader sees the 2^34 us loop only as a near-full drop of TIME_HIGH; a gap across the
+        // loop gets the last and first TIME_HIGH of the period, as a live sensor would send them.
+        if (any_time_high_)
+          for (std::int64_t loop = (last_high_t_ >> 34) + 1; loop <= (rel >> 34); ++loop) {
+            put_time_high(0x0FFFFFFF);
+            put_time_high(0);
+          }
+        put_time_high(static_cast<std::uint32_t>((rel >> 6) & 0x0FFFFFFF));
         last_high_t_ = rel & ~std::int64_t{63};
         any_time_high_ = true;
       }

@@ -1,0 +1,21 @@
+# tests/: GoogleTest suite. Recordings are read from ../shared/data beside the project (or from
+# $EVD_SHARED_DATA); tests that need one skip with a message saying so when it is absent.
+include(GoogleTest)
+add_executable(evdenoise_tests
+  support.cpp
+  io/event_core_test.cpp
+  io/format_detection_test.cpp
+  io/recordings_test.cpp
+  io/round_trip_test.cpp
+  io/bad_input_test.cpp
+  io/text_test.cpp
+  io/aedat2_test.cpp
+  io/aedat3_test.cpp
+  io/evt3_test.cpp
+  io/hdf5_test.cpp)
+target_link_libraries(evdenoise_tests PRIVATE evdenoise::evdenoise GTest::gtest_main ${HDF5_C_LIBRARIES})
+target_include_directories(evdenoise_tests PRIVATE ${HDF5_INCLUDE_DIRS})
+target_compile_definitions(evdenoise_tests PRIVATE
+  EVD_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
+  EVD_CLI_PATH="$<TARGET_FILE:evdenoise_cli>")
+gtest_discover_tests(evdenoise_tests DISCOVERY_TIMEOUT 60 PROPERTIES SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")

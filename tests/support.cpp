@@ -1,0 +1,68 @@
+#include "tests/support.hpp"
+
+#include <cstdlib>
+#include <fstream>
+#include <random>
+#include <sstream>
+
+namespace evd::test {
+
+std::string shared_data(const std::string& relative) {
+  const char* env = std::getenv("EVD_SHARED_DATA");
+  const std::filesystem::path root = env && *env ? env : EVD_SHARED_DATA_DIR;
+  const auto path = root / relative;
+  return std::filesystem::exists(path) ? path.string() : std::string();
+}
+
+ScratchDir::ScratchDir() {
+  static int counter = 0;
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  std::string name = info ? std::string(info->test_suite_name()) + "." + info->name() : "scratch";
+  for (auto& c : name)
+    if (c == '/') c = '_';
+  path_ = std::filesystem::temp_directory_path() / ("evd-" + std::to_string(::getpid()) + "-" + std::to_string(counter++) + "-" + name);
+  std::filesystem::create_directories(path_);
+}
+
+ScratchDir::~ScratchDir() {
+  std::error_code ec;
+  std::filesystem::remove_all(path_, ec);
+}
+
+EventChunk random_stream(const Geometry& g, std::size_t n, std::int64_t t0, std::uint64_t seed, bool labels) {
+  std::mt19937_64 rng(seed);
+  std::uniform_int_distribution<int> xd(0, g.width - 1), yd(0, g.height - 1), bit(0, 1), gap(0, 3000);
+  EventChunk c;
+  std::int64_t t = t0;
+  const int corners[4][2] = {{0, 0}, {g.width - 1, 0}, {0, g.height - 1}, {g.width - 1, g.height - 1}};
+  for (std::size_t i = 0; i < n; ++i) {
+    Event e;
+    t += gap(rng) < 500 ? 0 : gap(rng);  // runs of equal timestamps too
+    e.t = t;
+    if (i < 4) {
+      e.x = static_cast<std::int16_t>(corners[i][0]);
+      e.y = static_cast<std::int16_t>(corners[i][1]);
+    } else {
+      e.x = static_cast<std::int16_t>(xd(rng));
+      e.y = static_cast<std::int16_t>(yd(rng));
+    }
+    e.p = static_cast<std::uint8_t>(bit(rng));
+    c.events.push_back(e);
+    if (labels) c.labels.push_back(static_cast<std::uint8_t>(bit(rng)));
+  }
+  return c;
+}
+
+std::string read_bytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+void write_bytes(const std::string& path, const std::string& bytes) {
+  std::ofstream out(path, std::ios::binary);
+  out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+}
+
+}  // namespace evd::test

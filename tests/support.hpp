@@ -1,0 +1,40 @@
+// Test helpers: where the shared recordings are, scratch files, and random streams.
+#pragma once
+
+#include <gtest/gtest.h>
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+
+#include "io/event.hpp"
+
+namespace evd::test {
+
+// The path of `relative` under ../shared/data (or $EVD_SHARED_DATA); empty if absent.
+std::string shared_data(const std::string& relative);
+
+// A fresh scratch directory for one test, removed by the destructor.
+class ScratchDir {
+ public:
+  ScratchDir();
+  ~ScratchDir();
+  std::string file(const std::string& name) const { return (path_ / name).string(); }
+
+ private:
+  std::filesystem::path path_;
+};
+
+// `n` events in time order covering the whole geometry, corners and last row/column included,
+// starting at `t0` µs, with labels when asked.
+EventChunk random_stream(const Geometry& g, std::size_t n, std::int64_t t0, std::uint64_t seed, bool labels);
+
+std::string read_bytes(const std::string& path);
+void write_bytes(const std::string& path, const std::string& bytes);
+
+}  // namespace evd::test
+
+// Skips the current test, visibly, when a shared recording is absent.
+#define EVD_REQUIRE_SHARED(var, relative)                                                     \
+  const std::string var = ::evd::test::shared_data(relative);                               \
+  if (var.empty()) GTEST_SKIP() << "shared recording absent: ../shared/data/" << (relative)
