@@ -17,7 +17,7 @@ add_custom_target(evdenoise_io_flatbuffers DEPENDS ${EVD_FBS_HEADERS})
 
 add_library(evdenoise_io STATIC
   event.cpp error.cpp format.cpp reader.cpp writer.cpp summary.cpp
-  detail/byte_source.cpp detail/file_sink.cpp detail/compression.cpp
+  detail/byte_source.cpp detail/file_sink.cpp detail/compression.cpp detail/mat5_guard.cpp
   formats/text.cpp formats/aedat2.cpp formats/libcaer.cpp formats/aedat4.cpp
   formats/prophesee.cpp formats/hdf5.cpp formats/mat.cpp)
 add_dependencies(evdenoise_io evdenoise_io_flatbuffers)
@@ -27,5 +27,5 @@ target_include_directories(evdenoise_io
 target_link_libraries(evdenoise_io
   PUBLIC spdlog::spdlog
   PRIVATE flatbuffers::flatbuffers pugixml::pugixml PkgConfig::LZ4 zstd::libzstd_shared
-          ${HDF5_C_LIBRARIES} PkgConfig::MATIO)
+          ${HDF5_C_LIBRARIES} PkgConfig::MATIO ZLIB::ZLIB)
 set_target_properties(evdenoise_io PROPERTIES POSITION_INDEPENDENT_CODE ON)

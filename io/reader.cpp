@@ -1,5 +1,7 @@
 #include "io/reader.hpp"
 
+#include <limits>
+
 #include "io/detail/byte_source.hpp"
 #include "io/detail/formats.hpp"
 #include "io/detail/reader_base.hpp"
@@ -45,7 +47,8 @@ void ReaderBase::settle_geometry(Geometry from_file, const std::string& where_lo
 }
 
 bool ReaderBase::handle_backwards(std::int64_t& t) {
-  const std::int64_t step = last_t_ - t;
+  std::int64_t step = 0;
+  if (__builtin_sub_overflow(last_t_, t, &step)) step = std::numeric_limits<std::int64_t>::max();
   ++stats_.backwards_steps;
   if (step > stats_.largest_backwards_step_us) stats_.largest_backwards_step_us = step;
   switch (options_.backwards) {

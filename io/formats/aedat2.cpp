@@ -2,6 +2,7 @@
 // (formats.md §1). Coordinates are flipped to a top-left origin for both chip layouts.
 #include <algorithm>
 #include <cctype>
+#include <charconv>
 #include <spdlog/spdlog.h>
 
 #include "io/detail/byte_source.hpp"
@@ -78,7 +79,12 @@ class Aedat2Reader final : public ReaderBase {
       const std::string line = source_.read_line(1 << 20);
       const std::string_view v(line);
       if (v.rfind("# AEChip:", 0) == 0) chip = trim(v.substr(9));
-      if (v.rfind(kTimeOriginKey, 0) == 0) time_origin_ = std::stoll(trim(v.substr(kTimeOriginKey.size())));
+      if (v.rfind(kTimeOriginKey, 0) == 0) {
+        const std::string value = trim(v.substr(kTimeOriginKey.size()));
+        const auto [end, ec] = std::from_chars(value.data(), value.data() + value.size(), time_origin_);
+        if (ec != std::errc() || end != value.data() + value.size())
+          fail(source_.offset() - line.size(), "bad time origin '" + value + "' in the header");
+      }
       if (v.rfind(kNoiseLabelKey, 0) == 0) noise_labels = true;
       if (v.rfind(kGeometryKey, 0) == 0) {
         try {

@@ -8,6 +8,7 @@
 #include <spdlog/spdlog.h>
 
 #include "io/detail/formats.hpp"
+#include "io/detail/mat5_guard.hpp"
 #include "io/detail/reader_base.hpp"
 
 namespace evd::detail {
@@ -60,6 +61,7 @@ std::size_t element_count(const matvar_t* v) {
 class MatReader final : public ReaderBase {
  public:
   MatReader(const std::string& path, const ReaderOptions& options) : ReaderBase(path, Format::mat, options) {
+    check_mat5_sizes(path);
     file_ = MatFile(Mat_Open(path.c_str(), MAT_ACC_RDONLY));
     if (!file_) fail(0, "libmatio cannot open it as a MAT file (v5 or v7.3)");
     if (FILE* f = std::fopen(path.c_str(), "rb")) {
@@ -67,14 +69,30 @@ class MatReader final : public ReaderBase {
       file_size_ = static_cast<std::uint64_t>(std::ftell(f));
       std::fclose(f);
     }
-    while (matvar_t* v = Mat_VarReadNext(file_.get())) {
-      if (v->class_type == MAT_C_STRUCT && !var_) {
-        var_ = MatVar(v);
-      } else {
-        Mat_VarFree(v);
+    // Look at shapes first: libmatio allocates what a header declares, and a corrupt header can
+    // declare terabytes. zlib cannot expand more than about 1032:1, so more than that is a lie.
+    std::string name;
+    while (matvar_t* info = Mat_VarReadNextInfo(file_.get())) {
+      MatVar guard(info);
+      if (info->class_type != MAT_C_STRUCT || !info->name) continue;
+      const unsigned fields = Mat_VarGetNumberOfFields(info);
+      long double declared = 0;
+      for (unsigned i = 0; i < fields; ++i) {
+        const matvar_t* f = Mat_VarGetStructFieldByIndex(info, i, 0);
+        if (!f) continue;
+        long double elements = 1;
+        for (int d = 0; d < f->rank && f->dims; ++d) elements *= static_cast<long double>(f->dims[d]);
+        declared += elements * 8;
       }
+      if (declared > 1100.0L * static_cast<long double>(file_size_) + 65536)
+        fail(0, "struct '" + std::string(info->name) + "' declares more data than a file of " + std::to_string(file_size_) +
+                    " bytes can hold");
+      name = info->name;
+      break;
     }
-    if (!var_) fail(0, "no struct variable (expected one with fields x/X, y/Y, t/Time, [p/Polarity], [label/Label])");
+    if (name.empty()) fail(0, "no struct variable (expected one with fields x/X, y/Y, t/Time, [p/Polarity], [label/Label])");
+    var_ = MatVar(Mat_VarRead(file_.get(), name.c_str()));
+    if (!var_) fail(0, "libmatio cannot read struct '" + name + "'");
     x_ = field({"x"}, true);
     y_ = field({"y"}, true);
     t_ = field({"t", "time", "ts", "timestamp"}, true);
@@ -102,7 +120,8 @@ class MatReader final : public ReaderBase {
     const unsigned n = Mat_VarGetNumberOfFields(var_.get());
     char* const* names = Mat_VarGetStructFieldnames(var_.get());
     for (const char* alias : aliases) {
-      for (unsigned i = 0; i < n; ++i) {
+      for (unsigned i = 0; names && i < n; ++i) {
+        if (!names[i]) continue;
         std::string name = names[i];
         for (auto& c : name) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
         if (name != alias) continue;

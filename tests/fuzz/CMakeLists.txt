@@ -1,0 +1,8 @@
+# tests/fuzz/: one libFuzzer target per reader (clang only; configure with EVD_BUILD_FUZZERS=ON).
+foreach(format text csv aedat2 aedat3 aedat4 evt2 evt3 dat hdf5 mat libcaer)
+  add_executable(fuzz_${format} reader_fuzzer.cpp)
+  target_compile_definitions(fuzz_${format} PRIVATE EVD_FUZZ_FORMAT=${format})
+  target_compile_options(fuzz_${format} PRIVATE -fsanitize=fuzzer)
+  target_link_options(fuzz_${format} PRIVATE -fsanitize=fuzzer)
+  target_link_libraries(fuzz_${format} PRIVATE evdenoise_io)
+endforeach()
