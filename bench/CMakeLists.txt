@@ -1,1 +1,4 @@
-# Google Benchmark programs
+# bench/: Google Benchmark programs. They read ../shared/data when it is there.
+add_executable(evdenoise_bench_io io_read_bench.cpp)
+target_link_libraries(evdenoise_bench_io PRIVATE evdenoise::evdenoise benchmark::benchmark)
+target_compile_definitions(evdenoise_bench_io PRIVATE EVD_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")

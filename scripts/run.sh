@@ -1,0 +1,26 @@
+#!/usr/bin/env bash
+# The main job: installs what is missing, builds, and runs evdenoise on a recording.
+# Usage: scripts/run.sh [RECORDING [evdenoise info options, e.g. --geometry 346x260]]
+# Without a recording it generates a labelled synthetic stream and works on that.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+scripts/install-deps.sh
+echo "[run] building (build/)"
+scripts/build.sh build -DEVD_BUILD_TESTS=OFF -DEVD_BUILD_BENCHMARKS=OFF | tail -n 1
+cli=build/app/evdenoise
+mkdir -p out
+if [ $# -ge 1 ]; then
+  input=$1
+  shift
+  echo "[run] evdenoise info $input $*"
+  "$cli" info "$input" "$@"
+else
+  echo "[run] no recording given: evdenoise generate out/demo.h5 (346x260, 1 s, a bar under 2 Hz/pixel shot noise)"
+  "$cli" generate out/demo.h5 --duration 1 --noise-rate 2
+  echo "[run] evdenoise info out/demo.h5"
+  "$cli" info out/demo.h5
+  echo "[run] evdenoise convert out/demo.h5 out/demo.aedat4"
+  "$cli" convert out/demo.h5 out/demo.aedat4
+  echo "[run] evdenoise info out/demo.aedat4"
+  "$cli" info out/demo.aedat4
+fi
