@@ -12,7 +12,8 @@ add_executable(evdenoise_tests
   io/aedat2_test.cpp
   io/aedat3_test.cpp
   io/evt3_test.cpp
-  io/hdf5_test.cpp)
+  io/hdf5_test.cpp
+  io/aedat4_test.cpp)
 target_link_libraries(evdenoise_tests PRIVATE evdenoise::evdenoise GTest::gtest_main ${HDF5_C_LIBRARIES})
 target_include_directories(evdenoise_tests PRIVATE ${HDF5_INCLUDE_DIRS})
 target_compile_definitions(evdenoise_tests PRIVATE

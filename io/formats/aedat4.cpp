@@ -10,6 +10,7 @@
 #include "event_packet_generated.h"
 #include "file_data_table_generated.h"
 #include "frame_generated.h"
+#include "io/aedat4_table.hpp"
 #include "io/aps_frames.hpp"
 #include "io/detail/byte_source.hpp"
 #include "io/detail/compression.hpp"
@@ -60,6 +61,7 @@ class Aedat4Container {
     if (compression_ < aedat4::CompressionType::NONE || compression_ > aedat4::CompressionType::ZSTD_HIGH)
       fail(kMagicSize, "unknown compression " + std::to_string(static_cast<int>(compression_)));
     const std::int64_t table = io->dataTablePosition();
+    table_position_ = table;
     data_end_ = table > 0 && static_cast<std::uint64_t>(table) <= source_.file_size() ? static_cast<std::uint64_t>(table)
                                                                                       : source_.file_size();
     if (io->infoNode()) parse_info(io->infoNode()->str());
@@ -108,6 +110,22 @@ class Aedat4Container {
   }
 
   std::uint64_t body_offset() const { return body_offset_; }
+  // The FileDataTable as a size-prefixed FlatBuffer; empty when the file has none.
+  std::vector<std::uint8_t> table_buffer() {
+    std::vector<std::uint8_t> out;
+    if (table_position_ <= 0 || static_cast<std::uint64_t>(table_position_) >= source_.file_size()) return out;
+    const auto at = static_cast<std::uint64_t>(table_position_);
+    const auto n = static_cast<std::size_t>(source_.file_size() - at);
+    source_.seek(at);
+    if (source_.fill(n) < n) fail(at, "table truncated");
+    const std::uint8_t* p = source_.data();
+    static constexpr std::uint8_t lz4_magic[] = {0x04, 0x22, 0x4D, 0x18}, zstd_magic[] = {0x28, 0xB5, 0x2F, 0xFD};
+    body_offset_ = at;
+    const bool compressed = n >= 4 && (std::memcmp(p, lz4_magic, 4) == 0 || std::memcmp(p, zstd_magic, 4) == 0);
+    if (compressed) decompress(p, n, out);  // older jAER writes it raw even with compressed packets
+    else out.assign(p, p + n);
+    return out;
+  }
   [[noreturn]] void fail(std::uint64_t offset, const std::string& problem) const {
     throw FormatError(source_.path(), offset, problem);
   }
@@ -119,9 +137,15 @@ class Aedat4Container {
       switch (compression_) {
         case aedat4::CompressionType::NONE: out.assign(in, in + n); break;
         case aedat4::CompressionType::LZ4:
-        case aedat4::CompressionType::LZ4_HIGH: lz4_frame_decompress(in, n, out, max_output); break;
+        case aedat4::CompressionType::LZ4_HIGH:
+          if (n >= 4 && in[0] == 0x28 && in[1] == 0xB5) zstd_frame_decompress(in, n, out, max_output);
+          else lz4_frame_decompress(in, n, out, max_output);
+          break;
         case aedat4::CompressionType::ZSTD:
-        case aedat4::CompressionType::ZSTD_HIGH: zstd_frame_decompress(in, n, out, max_output); break;
+        case aedat4::CompressionType::ZSTD_HIGH:
+          if (n >= 4 && in[0] == 0x04 && in[1] == 0x22) lz4_frame_decompress(in, n, out, max_output);
+          else zstd_frame_decompress(in, n, out, max_output);
+          break;
       }
     } catch (const CompressionError& e) {
       fail(body_offset_, std::string(compression_name(compression_)) + " packet body: " + e.what());
@@ -152,6 +176,7 @@ class Aedat4Container {
   }
 
   ByteSource source_;
+  std::int64_t table_position_ = -1;
   aedat4::CompressionType compression_ = aedat4::CompressionType::NONE;
   std::uint64_t data_end_ = 0;
   std::uint64_t body_offset_ = 0;
@@ -364,6 +389,42 @@ std::unique_ptr<EventWriter> make_aedat4_writer(const std::string& path, const W
 }  // namespace evd::detail
 
 namespace evd {
+
+std::vector<Aedat4PacketEntry> read_aedat4_table(const std::string& path) {
+  detail::Aedat4Container container(path, std::size_t{1} << 20);
+  const std::vector<std::uint8_t> buffer = container.table_buffer();
+  std::vector<Aedat4PacketEntry> table;
+  if (buffer.empty()) return table;
+  flatbuffers::Verifier verifier(buffer.data(), buffer.size());
+  if (!aedat4::VerifySizePrefixedFileDataTableBuffer(verifier))
+    container.fail(container.body_offset(), "the FileDataTable is not a valid 'FTAB' FlatBuffer");
+  const auto* entries = aedat4::GetSizePrefixedFileDataTable(buffer.data())->Table();
+  if (!entries) return table;
+  detail::ByteSource& source = container.source();
+  for (const auto* d : *entries) {
+    Aedat4PacketEntry e;
+    const auto* info = d->PacketInfo();
+    e.stream_id = info ? info->StreamID() : 0;
+    e.size = info ? info->Size() : 0;
+    e.elements = d->NumElements();
+    e.first_t = d->TimestampStart();
+    e.last_t = d->TimestampEnd();
+    // DV points ByteOffset at the body, legacy jAER at the header: look which holds the header.
+    const auto holds_header = [&](std::int64_t at) {
+      if (at < 0 || static_cast<std::uint64_t>(at) + 8 > source.file_size()) return false;
+      source.seek(static_cast<std::uint64_t>(at));
+      if (source.fill(8) < 8) return false;
+      return static_cast<std::int32_t>(detail::load_le32(source.data())) == e.stream_id &&
+             static_cast<std::int32_t>(detail::load_le32(source.data() + 4)) == e.size;
+    };
+    if (holds_header(d->ByteOffset() - 8)) e.header_offset = static_cast<std::uint64_t>(d->ByteOffset() - 8);
+    else if (holds_header(d->ByteOffset())) e.header_offset = static_cast<std::uint64_t>(d->ByteOffset());
+    else container.fail(static_cast<std::uint64_t>(std::max<std::int64_t>(0, d->ByteOffset())),
+                        "table entry points at no packet header of stream " + std::to_string(e.stream_id));
+    table.push_back(e);
+  }
+  return table;
+}
 
 std::size_t for_each_aps_frame(const std::string& path, const std::function<void(const ApsFrame&)>& on_frame) {
   detail::Aedat4Container container(path, std::size_t{1} << 20);
