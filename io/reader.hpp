@@ -63,7 +63,8 @@ class EventReader {
  public:
   virtual ~EventReader() = default;
 
-  // Replaces `out` with the next events (at most `max_events`). Returns false at end of stream.
+  // Replaces `out` with the next events: `max_events` of them, give or take the few more that
+  // one record can hold (an EVT 3.0 vector word), fewer at the end. Returns false at end of stream.
   // Throws FormatError on bad input, after the events before the fault were returned.
   bool read(EventChunk& out, std::size_t max_events = 65536);
 

@@ -18,7 +18,8 @@ std::unique_ptr<EventWriter> open_writer(const std::string& path, const WriterOp
     case Format::hdf5: return detail::make_hdf5_writer(path, options);
     case Format::mat: return detail::make_mat_writer(path, options);
     case Format::evt3:
-      if (options.format == Format::unknown)  // ".raw" names EVT 2.0 when writing: our RAW writer
+      // A ".raw" name means EVT 3.0 when reading headerless data, but our RAW writer is EVT 2.0.
+      if (options.format == Format::unknown && path.size() >= 4 && path.compare(path.size() - 4, 4, ".raw") == 0)
         return detail::make_evt2_writer(path, options);
       [[fallthrough]];
     default: break;

@@ -52,6 +52,24 @@ void FileSink::close() {
   if (!ok) throw FormatError(path_, written_, std::string("close failed: ") + std::strerror(errno));
 }
 
+void CounterClock::start(const std::string& path, const EventChunk& first) {
+  if (first.empty()) return;
+  const std::int64_t t = first.events[0].t;
+  if (t < 0) throw FormatError(path, 0, std::string(format_) + " cannot hold negative times", "event index");
+  origin_ = t - t % (std::int64_t{1} << bits_);
+  previous_ = t;
+}
+
+void CounterClock::check(const std::string& path, std::int64_t t, std::uint64_t index) {
+  if (t < previous_) throw FormatError(path, index, std::string(format_) + " needs events in time order", "event index");
+  if (gaps_limited_ && t - previous_ >= (std::int64_t{1} << (bits_ - 1)))
+    throw FormatError(path, index,
+                      std::string(format_) + " needs gaps below 2^" + std::to_string(bits_ - 1) + " us (its " +
+                          std::to_string(bits_) + "-bit counter wraps)",
+                      "event index");
+  previous_ = t;
+}
+
 void check_event(const std::string& path, const Geometry& geometry, const Event& e, std::uint64_t index) {
   if (!geometry.contains(e.x, e.y))
     throw FormatError(path, index,

@@ -35,6 +35,29 @@ class FileSink {
   std::uint64_t written_ = 0;
 };
 
+// Time for formats that keep only the low `bits` of a µs counter (AEDAT 2.0, DAT: 32; EVT 2.0:
+// 34). The file holds t - origin, with the origin the first event's time rounded down to a whole
+// counter period, so the stored bits are those a camera's counter would show; readers add the
+// origin back from a header line. Consecutive events must be in time order and, where the
+// counter wraps silently, closer than half a period, or a reader could not unwrap them.
+class CounterClock {
+ public:
+  CounterClock(const char* format, int bits, bool gaps_limited)
+      : format_(format), bits_(bits), gaps_limited_(gaps_limited) {}
+  // Sets the origin from the first event; throws FormatError for a negative time.
+  void start(const std::string& path, const EventChunk& first);
+  // Throws FormatError naming `index` when `t` cannot follow the previous event.
+  void check(const std::string& path, std::int64_t t, std::uint64_t index);
+  std::int64_t origin() const { return origin_; }
+
+ private:
+  const char* format_;
+  int bits_;
+  bool gaps_limited_;
+  std::int64_t origin_ = 0;
+  std::int64_t previous_ = 0;
+};
+
 // Throws FormatError (naming the event index) when `e` lies outside `geometry`.
 void check_event(const std::string& path, const Geometry& geometry, const Event& e, std::uint64_t index);
 

@@ -162,6 +162,7 @@ class Aedat2Writer final : public EventWriter {
   }
 
   void write(const EventChunk& chunk) override {
+    if (chunk.empty()) return;  // the header waits for the first event: it fixes the time origin
     if (!header_written_) write_header(chunk);
     std::uint8_t record[8];
     std::vector<std::uint8_t> bytes;
@@ -169,16 +170,12 @@ class Aedat2Writer final : public EventWriter {
     for (std::size_t i = 0; i < chunk.size(); ++i) {
       const Event& e = chunk.events[i];
       check_event(sink_.path(), geometry_, e, events_written_);
-      if (e.t < previous_t_ || e.t - previous_t_ >= (std::int64_t{1} << 31))
-        throw FormatError(sink_.path(), events_written_,
-                          "AEDAT 2.0 needs time order with gaps below 2^31 us (its 32-bit counter wraps)",
-                          "event index");
-      previous_t_ = e.t;
+      clock_.check(sink_.path(), e.t, events_written_);
       const bool noise = labels_in_file_ && chunk.has_labels() && chunk.labels[i] == kNoise;
       const std::uint32_t address =
           layout_ == ChipLayout::davis ? encode_davis_address(e, geometry_, noise) : encode_dvs128_address(e);
       store_be32(record, address);
-      store_be32(record + 4, static_cast<std::uint32_t>(e.t - time_origin_));
+      store_be32(record + 4, static_cast<std::uint32_t>(e.t - clock_.origin()));
       bytes.insert(bytes.end(), record, record + 8);
       ++events_written_;
     }
@@ -193,12 +190,7 @@ class Aedat2Writer final : public EventWriter {
  private:
   void write_header(const EventChunk& first) {
     header_written_ = true;
-    if (!first.empty()) {
-      if (first.events[0].t < 0) throw FormatError(sink_.path(), 0, "AEDAT 2.0 cannot hold negative times", "event index");
-      // The file holds the low 32 bits, as a camera's counter would; the origin restores the rest.
-      time_origin_ = first.events[0].t - first.events[0].t % (std::int64_t{1} << 32);
-      previous_t_ = first.events[0].t;
-    }
+    clock_.start(sink_.path(), first);
     labels_in_file_ = write_labels_ && first.has_labels() && layout_ == ChipLayout::davis;
     if (write_labels_ && first.has_labels() && layout_ == ChipLayout::dvs128)
       spdlog::warn("{}: the DVS128 address has no label bit; labels are not written", sink_.path());
@@ -213,7 +205,7 @@ class Aedat2Writer final : public EventWriter {
            std::string(geometry_ == Geometry{240, 180} ? "240C" : geometry_ == Geometry{640, 480} ? "640" : "346B") + "\r\n";
     }
     h += std::string(kGeometryKey) + geometry_.to_string() + "\r\n";
-    if (time_origin_ != 0) h += std::string(kTimeOriginKey) + std::to_string(time_origin_) + "\r\n";
+    if (clock_.origin() != 0) h += std::string(kTimeOriginKey) + std::to_string(clock_.origin()) + "\r\n";
     if (labels_in_file_) h += std::string(kNoiseLabelKey) + " (bit 10 set = noise, as v2e writes it)\r\n";
     h += "#End Of ASCII Header\r\n";
     sink_.write(h);
@@ -225,8 +217,7 @@ class Aedat2Writer final : public EventWriter {
   ChipLayout layout_;
   bool header_written_ = false;
   bool labels_in_file_ = false;
-  std::int64_t time_origin_ = 0;
-  std::int64_t previous_t_ = 0;
+  CounterClock clock_{"AEDAT 2.0", 32, true};
 };
 
 }  // namespace

@@ -301,9 +301,6 @@ std::string today() {
   return buf;
 }
 
-// The counter keeps the low `bits` of time, as a camera would; the origin restores the rest.
-std::int64_t wrap_origin(std::int64_t first_t, int bits) { return first_t - first_t % (std::int64_t{1} << bits); }
-
 class Evt2Writer final : public EventWriter {
  public:
   Evt2Writer(const std::string& path, const WriterOptions& options) : sink_(path), geometry_(options.geometry) {
@@ -312,16 +309,15 @@ class Evt2Writer final : public EventWriter {
   }
 
   void write(const EventChunk& chunk) override {
+    if (chunk.empty()) return;  // the header waits for the first event: it fixes the time origin
     if (!header_written_) write_header(chunk);
     std::vector<std::uint8_t> bytes;
     bytes.reserve(chunk.size() * 4 + 64);
     std::uint8_t word[4];
     for (const Event& e : chunk.events) {
       check_event(sink_.path(), geometry_, e, events_written_);
-      if (e.t < previous_t_)
-        throw FormatError(sink_.path(), events_written_, "EVT 2.0 needs events in time order", "event index");
-      previous_t_ = e.t;
-      const std::int64_t rel = e.t - origin_;
+      clock_.check(sink_.path(), e.t, events_written_);
+      const std::int64_t rel = e.t - clock_.origin();
       if (!any_time_high_ || rel - last_high_t_ >= 64) {
         const auto put_time_high = [&](std::uint32_t high) {
           store_le32(word, (0x8u << 28) | high);
@@ -355,16 +351,12 @@ class Evt2Writer final : public EventWriter {
  private:
   void write_header(const EventChunk& first) {
     header_written_ = true;
-    if (!first.empty()) {
-      if (first.events[0].t < 0) throw FormatError(sink_.path(), 0, "EVT 2.0 cannot hold negative times", "event index");
-      origin_ = wrap_origin(first.events[0].t, 34);
-      previous_t_ = first.events[0].t;
-    }
+    clock_.start(sink_.path(), first);
     const std::string g = geometry_.to_string();
     std::string h = "% date " + today() + "\n% evt 2.0\n% format EVT2;width=" + std::to_string(geometry_.width) +
                     ";height=" + std::to_string(geometry_.height) + "\n% geometry " + g +
                     "\n% integrator_name evdenoise\n";
-    if (origin_ != 0) h += "% " + std::string(kOriginKey) + " " + std::to_string(origin_) + "\n";
+    if (clock_.origin() != 0) h += "% " + std::string(kOriginKey) + " " + std::to_string(clock_.origin()) + "\n";
     h += "% end\n";
     sink_.write(h);
   }
@@ -373,8 +365,7 @@ class Evt2Writer final : public EventWriter {
   Geometry geometry_;
   bool header_written_ = false;
   bool any_time_high_ = false;
-  std::int64_t origin_ = 0;
-  std::int64_t previous_t_ = 0;
+  CounterClock clock_{"EVT 2.0", 34, false};  // TIME_HIGH words carry the loop, whatever the gap
   std::int64_t last_high_t_ = 0;
 };
 
@@ -428,16 +419,14 @@ class DatWriter final : public EventWriter {
   }
 
   void write(const EventChunk& chunk) override {
+    if (chunk.empty()) return;  // the header waits for the first event: it fixes the time origin
     if (!header_written_) write_header(chunk);
     std::vector<std::uint8_t> bytes(chunk.size() * 8);
     std::uint8_t* p = bytes.data();
     for (const Event& e : chunk.events) {
       check_event(sink_.path(), geometry_, e, events_written_);
-      if (e.t < previous_t_ || e.t - previous_t_ >= (std::int64_t{1} << 31))
-        throw FormatError(sink_.path(), events_written_,
-                          "DAT needs time order with gaps below 2^31 us (its 32-bit counter wraps)", "event index");
-      previous_t_ = e.t;
-      store_le32(p, static_cast<std::uint32_t>(e.t - origin_));
+      clock_.check(sink_.path(), e.t, events_written_);
+      store_le32(p, static_cast<std::uint32_t>(e.t - clock_.origin()));
       store_le32(p + 4, (std::uint32_t{e.p != 0} << 28) | (static_cast<std::uint32_t>(e.y) << 14) |
                             static_cast<std::uint32_t>(e.x));
       p += 8;
@@ -454,14 +443,10 @@ class DatWriter final : public EventWriter {
  private:
   void write_header(const EventChunk& first) {
     header_written_ = true;
-    if (!first.empty()) {
-      if (first.events[0].t < 0) throw FormatError(sink_.path(), 0, "DAT cannot hold negative times", "event index");
-      origin_ = wrap_origin(first.events[0].t, 32);
-      previous_t_ = first.events[0].t;
-    }
+    clock_.start(sink_.path(), first);
     std::string h = "% Data file containing EventCD events\n% Version 2\n% Date " + today() +
                     "\n% Width " + std::to_string(geometry_.width) + "\n% Height " + std::to_string(geometry_.height) + "\n";
-    if (origin_ != 0) h += "% " + std::string(kOriginKey) + " " + std::to_string(origin_) + "\n";
+    if (clock_.origin() != 0) h += "% " + std::string(kOriginKey) + " " + std::to_string(clock_.origin()) + "\n";
     h.push_back(12);  // EventCD
     h.push_back(8);   // bytes per event
     sink_.write(h);
@@ -470,8 +455,7 @@ class DatWriter final : public EventWriter {
   FileSink sink_;
   Geometry geometry_;
   bool header_written_ = false;
-  std::int64_t origin_ = 0;
-  std::int64_t previous_t_ = 0;
+  CounterClock clock_{"DAT", 32, true};
 };
 
 }  // namespace

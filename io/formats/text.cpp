@@ -175,6 +175,13 @@ class TextReader final : public ReaderBase {
   std::uint64_t first_line_number_ = 0;
 };
 
+template <class Int>
+void append_number(std::string& out, Int value) {
+  char buf[24];
+  const auto result = std::to_chars(buf, buf + sizeof buf, value);
+  out.append(buf, result.ptr);
+}
+
 class TextWriter final : public EventWriter {
  public:
   TextWriter(const std::string& path, Format format, const WriterOptions& options)
@@ -197,40 +204,36 @@ class TextWriter final : public EventWriter {
       header_written_ = true;
       with_labels_ = with_labels;
     }
-    char line[96];
     const char sep = csv_ ? ',' : ' ';
+    std::string text;
+    text.reserve(chunk.size() * 32);
     for (std::size_t i = 0; i < chunk.size(); ++i) {
       const Event& e = chunk.events[i];
       check_event(sink_.path(), geometry_, e, events_written_);
-      char* p = line;
-      char* end = line + sizeof line;
       if (csv_) {
-        p = std::to_chars(p, end, e.t).ptr;
-      } else {
-        std::int64_t t = e.t;
-        if (t < 0) {
-          *p++ = '-';
-          t = -t;
-        }
-        p = std::to_chars(p, end, t / 1'000'000).ptr;
-        *p++ = '.';
-        std::snprintf(p, 7, "%06lld", static_cast<long long>(t % 1'000'000));
-        p += 6;
+        append_number(text, e.t);
+      } else {  // seconds with exactly six decimals: exact microseconds
+        const std::uint64_t magnitude = e.t < 0 ? 0 - static_cast<std::uint64_t>(e.t) : static_cast<std::uint64_t>(e.t);
+        if (e.t < 0) text.push_back('-');
+        append_number(text, magnitude / 1'000'000);
+        text.push_back('.');
+        const std::uint64_t micros = magnitude % 1'000'000;
+        for (std::uint64_t div = 100'000; div > 0; div /= 10) text.push_back(static_cast<char>('0' + micros / div % 10));
       }
-      *p++ = sep;
-      p = std::to_chars(p, end, e.x).ptr;
-      *p++ = sep;
-      p = std::to_chars(p, end, e.y).ptr;
-      *p++ = sep;
-      *p++ = static_cast<char>('0' + (e.p != 0));
+      text.push_back(sep);
+      append_number(text, e.x);
+      text.push_back(sep);
+      append_number(text, e.y);
+      text.push_back(sep);
+      text.push_back(e.p != 0 ? '1' : '0');
       if (with_labels_) {
-        *p++ = sep;
-        *p++ = static_cast<char>('0' + (chunk.has_labels() ? chunk.labels[i] != 0 : 1));
+        text.push_back(sep);
+        text.push_back(!chunk.has_labels() || chunk.labels[i] != 0 ? '1' : '0');
       }
-      *p++ = '\n';
-      sink_.write(line, static_cast<std::size_t>(p - line));
+      text.push_back('\n');
       ++events_written_;
     }
+    sink_.write(text);
   }
 
   void close() override {
