@@ -47,13 +47,15 @@ pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
 pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
 find_path(CONCURRENTQUEUE_INCLUDE_DIR concurrentqueue/concurrentqueue.h REQUIRED)
 find_program(FLATC flatc REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
 
 # The library: everything the program, tests, benchmarks and examples link ---------------------
 add_subdirectory(io)
+add_subdirectory(model)
 add_subdirectory(stages)
 
 add_library(evdenoise INTERFACE)
-target_link_libraries(evdenoise INTERFACE evdenoise_io evdenoise_stages TBB::tbb Eigen3::Eigen)
+target_link_libraries(evdenoise INTERFACE evdenoise_io evdenoise_model evdenoise_stages TBB::tbb Eigen3::Eigen)
 target_include_directories(evdenoise INTERFACE ${CONCURRENTQUEUE_INCLUDE_DIR})
 add_library(evdenoise::evdenoise ALIAS evdenoise)
 

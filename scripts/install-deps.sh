@@ -11,7 +11,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   liblz4-dev libzstd-dev zlib1g-dev
   libflatbuffers-dev flatbuffers-compiler flatbuffers-compiler-dev
-  libpugixml-dev libhdf5-dev libmatio-dev libpng-dev
+  libpugixml-dev libhdf5-dev libmatio-dev libpng-dev nlohmann-json3-dev
 )
 
 missing=()

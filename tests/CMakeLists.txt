@@ -13,8 +13,9 @@ add_executable(evdenoise_tests
   io/aedat3_test.cpp
   io/evt3_test.cpp
   io/hdf5_test.cpp
-  io/aedat4_test.cpp)
-target_link_libraries(evdenoise_tests PRIVATE evdenoise::evdenoise GTest::gtest_main ${HDF5_C_LIBRARIES})
+  io/aedat4_test.cpp
+  model/golden_test.cpp)
+target_link_libraries(evdenoise_tests PRIVATE evdenoise::evdenoise GTest::gtest_main ${HDF5_C_LIBRARIES} nlohmann_json::nlohmann_json)
 target_include_directories(evdenoise_tests PRIVATE ${HDF5_INCLUDE_DIRS})
 target_compile_definitions(evdenoise_tests PRIVATE
   EVD_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"

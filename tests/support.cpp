@@ -14,6 +14,13 @@ std::string shared_data(const std::string& relative) {
   return std::filesystem::exists(path) ? path.string() : std::string();
 }
 
+std::string shared_file(const std::string& relative) {
+  const char* env = std::getenv("EVD_SHARED");
+  const std::filesystem::path root = env && *env ? env : std::filesystem::path(EVD_SHARED_DATA_DIR).parent_path();
+  const auto path = root / relative;
+  return std::filesystem::exists(path) ? path.string() : std::string();
+}
+
 ScratchDir::ScratchDir() {
   static int counter = 0;
   const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();

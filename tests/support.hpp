@@ -13,6 +13,8 @@ namespace evd::test {
 
 // The path of `relative` under ../shared/data (or $EVD_SHARED_DATA); empty if absent.
 std::string shared_data(const std::string& relative);
+// The path of `relative` under ../shared (or $EVD_SHARED); empty if absent.
+std::string shared_file(const std::string& relative);
 
 // A fresh scratch directory for one test, removed by the destructor.
 class ScratchDir {
@@ -35,6 +37,10 @@ void write_bytes(const std::string& path, const std::string& bytes);
 }  // namespace evd::test
 
 // Skips the current test, visibly, when a shared recording is absent.
+#define EVD_REQUIRE_SHARED_FILE(var, relative)                                                \
+  const std::string var = ::evd::test::shared_file(relative);                              \
+  if (var.empty()) GTEST_SKIP() << "shared file absent: ../shared/" << (relative)
+
 #define EVD_REQUIRE_SHARED(var, relative)                                                     \
   const std::string var = ::evd::test::shared_data(relative);                               \
   if (var.empty()) GTEST_SKIP() << "shared recording absent: ../shared/data/" << (relative)

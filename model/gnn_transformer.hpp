@@ -1,0 +1,81 @@
+// The GNN-Transformer of Alkendi et al.: EventConv (quantity subsets 3Q, 4Q, 6Q, 7Q) over an
+// event's local-volume graph, an nn.Transformer with 0-3 encoder/decoder layers (the paper's
+// Cases I-IV), and a two-class classifier (SYSTEM.md, The model).
+//
+// Promises: score() computes p(real) for every event of a batch with the batch as the vector
+// dimension; an event's score depends only on its own graph, bit for bit, whatever the batch
+// size or the event's position in it. Weights come from a safetensors file with PyTorch
+// state_dict names, validated on load.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "model/graph_batch.hpp"
+#include "model/safetensors.hpp"
+
+namespace evd {
+
+struct ModelSpec {
+  int quantities = 7;         // 3, 4, 6 or 7
+  int layers = 2;             // encoder = decoder layers: 0 (Case I) .. 3 (Case IV)
+  int L = 2;                  // the volume is (2L+1) x (2L+1) pixels
+  std::int64_t T_us = 50'000; // and reaches T back in time
+  int N_max = 10;             // nodes per graph, the event included
+  float threshold = 0.5f;     // kept when p(real) >= threshold
+  std::map<std::string, std::string> extra_metadata;  // what trained it, etc.
+};
+
+class GnnTransformer {
+ public:
+  // Throws ModelError naming the file and the missing, misnamed, misshapen or non-finite tensor,
+  // or the bad metadata.
+  static GnnTransformer load(const std::string& path);
+  // PyTorch-style random initialisation, for tests and benchmarks until a trained model exists.
+  static GnnTransformer random(const ModelSpec& spec, std::uint64_t seed);
+  static GnnTransformer from_tensors(const TensorFile& file, const std::string& origin);
+  void save(const std::string& path) const;
+
+  const ModelSpec& spec() const { return spec_; }
+  const TensorFile& tensors() const { return tensors_; }
+
+  // Intermediate values of score(), for tests: per event, k values of h then 2 logits.
+  struct Trace {
+    std::vector<float> h, logits;
+  };
+  // Writes p(real) for events [0, batch.size) of `batch` into `p_real`.
+  void score(const GraphBatch& batch, float* p_real, Trace* trace = nullptr) const;
+
+ private:
+  struct Affine {
+    Eigen::MatrixXf w;
+    Eigen::VectorXf b;
+  };
+  struct Norm {
+    Eigen::VectorXf gamma, beta;
+  };
+  struct EncoderLayer {
+    Affine attention, ff1, ff2;  // attention: out_proj folded onto the value projection
+    Norm norm1, norm2;
+  };
+  struct DecoderLayer {
+    Affine self_attention, cross_attention, ff1, ff2;
+    Norm norm1, norm2, norm3;
+  };
+  void build_from_tensors(const std::string& origin);
+
+  ModelSpec spec_;
+  TensorFile tensors_;
+  Affine eventconv_, target_, classifier_;
+  std::vector<EncoderLayer> encoder_;
+  std::vector<DecoderLayer> decoder_;
+  Norm encoder_norm_, decoder_norm_;
+};
+
+// The tensor names and shapes a model of `spec` has, in PyTorch state_dict naming.
+std::map<std::string, std::vector<std::int64_t>> expected_tensors(const ModelSpec& spec);
+
+}  // namespace evd

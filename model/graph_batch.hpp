@@ -1,0 +1,45 @@
+// The model's input: for a batch of events, the nodes of each event's local volume as features
+// in [0.05, 0.95] relative to the volume (SYSTEM.md, The model), in structure-of-arrays form so
+// that arithmetic runs across the batch. Node 0 is the event itself; nodes 1.. are its
+// neighbours, latest first.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+namespace evd {
+
+struct GraphBatch {
+  int max_nodes = 10;     // N_max
+  std::size_t size = 0;   // events in the batch
+  std::size_t capacity = 0;
+  std::vector<std::uint8_t> nodes;  // per event: 1..max_nodes
+  // Feature `f` of node `j` of event `e` at [j * capacity + e].
+  std::vector<float> fx, fy, ft;
+
+  void reset(int n_max, std::size_t cap) {
+    max_nodes = n_max;
+    capacity = cap;
+    size = 0;
+    nodes.assign(cap, 0);
+    fx.assign(cap * static_cast<std::size_t>(n_max), 0.f);
+    fy.assign(fx.size(), 0.f);
+    ft.assign(fx.size(), 0.f);
+  }
+  // Node `node` of event `e`: a neighbour at (dx, dy) pixels from the event and `age_us` older
+  // (0 for the event itself), in a volume of half-width L and depth T.
+  void set_node(std::size_t e, int node, int dx, int dy, std::int64_t age_us, int L, std::int64_t T) {
+    const std::size_t i = static_cast<std::size_t>(node) * capacity + e;
+    fx[i] = static_cast<float>(0.05 + 0.9 * static_cast<double>(dx + L) / (2.0 * L));
+    fy[i] = static_cast<float>(0.05 + 0.9 * static_cast<double>(dy + L) / (2.0 * L));
+    ft[i] = static_cast<float>(0.05 + 0.9 * static_cast<double>(T - age_us) / static_cast<double>(T));
+  }
+  float& x(int node, std::size_t e) { return fx[static_cast<std::size_t>(node) * capacity + e]; }
+  float& y(int node, std::size_t e) { return fy[static_cast<std::size_t>(node) * capacity + e]; }
+  float& t(int node, std::size_t e) { return ft[static_cast<std::size_t>(node) * capacity + e]; }
+  float x(int node, std::size_t e) const { return fx[static_cast<std::size_t>(node) * capacity + e]; }
+  float y(int node, std::size_t e) const { return fy[static_cast<std::size_t>(node) * capacity + e]; }
+  float t(int node, std::size_t e) const { return ft[static_cast<std::size_t>(node) * capacity + e]; }
+};
+
+}  // namespace evd
