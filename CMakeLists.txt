@@ -53,9 +53,10 @@ find_package(nlohmann_json 3 REQUIRED)
 add_subdirectory(io)
 add_subdirectory(model)
 add_subdirectory(stages)
+add_subdirectory(pipeline)
 
 add_library(evdenoise INTERFACE)
-target_link_libraries(evdenoise INTERFACE evdenoise_io evdenoise_model evdenoise_stages TBB::tbb Eigen3::Eigen)
+target_link_libraries(evdenoise INTERFACE evdenoise_io evdenoise_model evdenoise_stages evdenoise_pipeline TBB::tbb Eigen3::Eigen)
 target_include_directories(evdenoise INTERFACE ${CONCURRENTQUEUE_INCLUDE_DIR})
 add_library(evdenoise::evdenoise ALIAS evdenoise)
 

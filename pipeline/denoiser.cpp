@@ -1,0 +1,247 @@
+#include "pipeline/denoiser.hpp"
+
+// GCC 12 reports a false -Wstringop-overflow inside the queue's inlined atomics (it assumes a
+// null producer that the token rules out).
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wstringop-overflow"
+#include <concurrentqueue/concurrentqueue.h>
+#pragma GCC diagnostic pop
+#include <tbb/flow_graph.h>
+#include <tbb/task_arena.h>
+
+#include <atomic>
+#include <condition_variable>
+#include <map>
+#include <mutex>
+
+#include "stages/shard_stage.hpp"
+
+namespace evd {
+
+namespace flow = tbb::flow;
+
+namespace {
+std::int64_t now_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+}  // namespace
+
+struct Denoiser::Impl {
+  std::shared_ptr<const GnnTransformer> model;
+  DenoiserConfig config;
+  Window window;
+  float threshold;
+  int shard_count;
+  std::vector<std::unique_ptr<ShardStage>> shards;
+
+  tbb::task_arena arena;
+  std::unique_ptr<flow::graph> graph;
+  std::unique_ptr<flow::broadcast_node<WorkChunkPtr>> entry;
+  std::vector<std::unique_ptr<flow::sequencer_node<WorkChunkPtr>>> shard_order;
+  std::vector<std::unique_ptr<flow::function_node<WorkChunkPtr, ShardBatchesPtr>>> shard_nodes;
+  std::unique_ptr<flow::function_node<ShardBatchesPtr, ShardBatchesPtr>> inference;
+  using Collect = flow::multifunction_node<ShardBatchesPtr, std::tuple<WorkChunkPtr>>;
+  std::unique_ptr<Collect> collect;
+  std::unique_ptr<flow::sequencer_node<WorkChunkPtr>> output_order;
+  std::unique_ptr<flow::function_node<WorkChunkPtr>> deliver;
+
+  std::map<std::uint64_t, int> parts_arrived;  // touched only by the serial collect node
+
+  // Producer side (the caller's thread).
+  WorkChunkPtr pending;
+  std::chrono::steady_clock::time_point pending_since;
+  std::uint64_t next_chunk = 0;
+  std::uint64_t next_event = 0;
+  std::int64_t last_t = std::numeric_limits<std::int64_t>::min();
+  std::uint64_t clamped = 0, invalid = 0;
+
+  std::mutex mutex;
+  std::condition_variable space;
+  std::size_t in_flight = 0;
+
+  Callback callback;
+  moodycamel::ConcurrentQueue<Decision> decisions;
+  // The queue is FIFO per producer only; `deliver` runs on any worker, so all its enqueues go
+  // through one token (used serially, by the serial node) to keep the input order.
+  moodycamel::ProducerToken deliver_token{decisions};
+  std::atomic<std::uint64_t> kept{0}, removed{0}, delivered{0};
+  std::atomic<bool> recording{false};
+  std::mutex latency_mutex;
+  std::vector<std::int64_t> latencies;
+
+  Impl(std::shared_ptr<const GnnTransformer> m, DenoiserConfig c)
+      // No slot is reserved for the caller: `threads` workers run the graph while the caller's
+      // thread reads input and pushes it.
+      : model(std::move(m)), config(c), arena(std::max(1, c.threads), 0) {
+    if (!config.geometry.known()) throw std::invalid_argument("Denoiser needs the sensor geometry");
+    if (config.batch_size == 0) config.batch_size = 1;
+    const ModelSpec& spec = model->spec();
+    window = {spec.L, spec.T_us, spec.N_max};
+    threshold = config.threshold >= 0 ? config.threshold : spec.threshold;
+    shard_count = config.shards > 0 ? config.shards : std::max(1, config.threads);
+    const ShardLayout layout{shard_count, std::max(1, config.tile_width)};
+    const std::size_t graph_batch = config.mode == Mode::sequential ? 1 : config.batch_size;
+    for (int s = 0; s < shard_count; ++s)
+      shards.push_back(std::make_unique<ShardStage>(config.geometry, window, layout, s, graph_batch));
+    arena.execute([&] { build_graph(); });
+  }
+
+  void build_graph() {
+    graph = std::make_unique<flow::graph>();
+    entry = std::make_unique<flow::broadcast_node<WorkChunkPtr>>(*graph);
+    const auto by_seq = [](const WorkChunkPtr& c) { return static_cast<std::size_t>(c->seq); };
+    inference = std::make_unique<flow::function_node<ShardBatchesPtr, ShardBatchesPtr>>(
+        *graph, flow::unlimited, [this](ShardBatchesPtr part) {
+          std::vector<float> p;
+          for (auto& batch : part->batches) {
+            p.resize(batch.graphs.size);
+            model->score(batch.graphs, p.data());
+            for (std::size_t j = 0; j < batch.index.size(); ++j) {
+              Decision& d = part->chunk->decisions[batch.index[j]];
+              d.score = p[j];
+              d.keep = p[j] >= threshold;
+            }
+          }
+          return part;
+        });
+    for (int s = 0; s < shard_count; ++s) {
+      shard_order.push_back(std::make_unique<flow::sequencer_node<WorkChunkPtr>>(*graph, by_seq));
+      ShardStage* stage = shards[static_cast<std::size_t>(s)].get();
+      shard_nodes.push_back(std::make_unique<flow::function_node<WorkChunkPtr, ShardBatchesPtr>>(
+          *graph, flow::serial, [stage](const WorkChunkPtr& c) { return stage->process(c); }));
+      flow::make_edge(*entry, *shard_order.back());
+      flow::make_edge(*shard_order.back(), *shard_nodes.back());
+      flow::make_edge(*shard_nodes.back(), *inference);
+    }
+    // A chunk is complete when every shard's part has been scored; only then does it go on.
+    collect = std::make_unique<Collect>(*graph, flow::serial, [this](const ShardBatchesPtr& part, Collect::output_ports_type& ports) {
+      const std::uint64_t seq = part->chunk->seq;
+      if (++parts_arrived[seq] < shard_count) return;
+      parts_arrived.erase(seq);
+      std::get<0>(ports).try_put(part->chunk);
+    });
+    output_order = std::make_unique<flow::sequencer_node<WorkChunkPtr>>(*graph, by_seq);
+    deliver = std::make_unique<flow::function_node<WorkChunkPtr>>(*graph, flow::serial, [this](const WorkChunkPtr& c) { finish(c); });
+    flow::make_edge(*inference, *collect);
+    flow::make_edge(flow::output_port<0>(*collect), *output_order);
+    flow::make_edge(*output_order, *deliver);
+  }
+
+  void finish(const WorkChunkPtr& c) {
+    std::uint64_t k = 0;
+    for (const Decision& d : c->decisions) k += d.keep;
+    kept += k;
+    removed += c->decisions.size() - k;
+    if (recording) {
+      const std::int64_t t = now_ns();
+      std::lock_guard lock(latency_mutex);
+      for (auto start : c->enqueued_ns) latencies.push_back(t - start);
+    }
+    if (callback) callback(c->events, c->decisions);
+    else decisions.enqueue_bulk(deliver_token, c->decisions.begin(), c->decisions.size());
+    delivered += c->decisions.size();
+    {
+      std::lock_guard lock(mutex);
+      --in_flight;
+    }
+    space.notify_all();
+  }
+
+  void submit() {
+    if (!pending || pending->events.empty()) return;
+    WorkChunkPtr c = std::move(pending);
+    pending.reset();
+    {
+      std::unique_lock lock(mutex);
+      space.wait(lock, [&] { return in_flight < std::max<std::size_t>(1, config.chunks_in_flight); });
+      ++in_flight;
+    }
+    // Enqueued rather than executed, so the caller never waits for a free arena slot; the
+    // reservation keeps wait_for_all() from returning before the chunk is in the graph.
+    graph->reserve_wait();
+    arena.enqueue([this, c] {
+      entry->try_put(c);
+      graph->release_wait();
+    });
+  }
+
+  void push(std::span<const Event> events) {
+    const std::size_t chunk_size = config.mode == Mode::sequential ? 1 : config.batch_size;
+    const bool timing = recording;
+    for (const Event& in : events) {
+      if (!pending) {
+        pending = std::make_shared<WorkChunk>();
+        pending->seq = next_chunk++;
+        pending->first_event = next_event;
+        pending->events.reserve(chunk_size);
+        pending->decisions.reserve(chunk_size);
+        pending_since = std::chrono::steady_clock::now();
+      }
+      Event e = in;
+      Decision d;
+      if (!config.geometry.contains(e.x, e.y)) {
+        d.valid = 0;
+        ++invalid;
+      } else if (e.t < last_t) {
+        e.t = last_t;
+        ++clamped;
+      } else {
+        last_t = e.t;
+      }
+      pending->events.push_back(e);
+      pending->decisions.push_back(d);
+      if (timing) pending->enqueued_ns.push_back(now_ns());
+      ++next_event;
+      if (pending->events.size() >= chunk_size) submit();
+    }
+    if (pending && std::chrono::steady_clock::now() - pending_since >= config.deadline) submit();
+  }
+
+  void flush() {
+    submit();
+    arena.execute([&] { graph->wait_for_all(); });
+  }
+};
+
+Denoiser::Denoiser(std::shared_ptr<const GnnTransformer> model, DenoiserConfig config)
+    : impl_(std::make_unique<Impl>(std::move(model), config)) {}
+
+Denoiser::~Denoiser() {
+  if (impl_) impl_->arena.execute([&] { impl_->graph->wait_for_all(); });
+}
+
+void Denoiser::set_callback(Callback callback) { impl_->callback = std::move(callback); }
+void Denoiser::push(std::span<const Event> events) { impl_->push(events); }
+void Denoiser::flush() { impl_->flush(); }
+
+std::size_t Denoiser::pull(std::vector<Decision>& out, std::size_t max) {
+  if (impl_->pending && std::chrono::steady_clock::now() - impl_->pending_since >= impl_->config.deadline) impl_->submit();
+  std::size_t got = 0;
+  Decision buffer[1024];
+  while (got < max) {
+    const std::size_t n = impl_->decisions.try_dequeue_bulk(buffer, std::min<std::size_t>(1024, max - got));
+    if (n == 0) break;
+    out.insert(out.end(), buffer, buffer + n);
+    got += n;
+  }
+  return got;
+}
+
+DenoiserCounts Denoiser::counts() const {
+  DenoiserCounts c;
+  c.in = impl_->next_event;
+  c.kept = impl_->kept;
+  c.removed = impl_->removed;
+  c.invalid = impl_->invalid;
+  c.clamped = impl_->clamped;
+  return c;
+}
+
+const DenoiserConfig& Denoiser::config() const { return impl_->config; }
+void Denoiser::record_latency(bool on) { impl_->recording = on; }
+std::vector<std::int64_t> Denoiser::take_latencies() {
+  std::lock_guard lock(impl_->latency_mutex);
+  return std::exchange(impl_->latencies, {});
+}
+
+}  // namespace evd

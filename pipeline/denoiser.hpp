@@ -1,0 +1,89 @@
+// The streaming denoiser: events in, one decision per event out, in input order.
+//
+//   source -> shards (sharded index + graph builder, serial each) -> inference (any thread) -> sink
+//
+// A oneTBB flow graph inside a task arena of `threads` (the library never touches global TBB
+// state). In batch mode events travel in chunks of `batch_size`; in sequential mode every event
+// is its own message through the whole graph. Decisions and scores are identical for any mode,
+// batch size, thread count, shard count and tile width. At most `chunks_in_flight` chunks are
+// inside the graph at once: push() blocks beyond that, so memory stays flat on endless streams.
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "model/gnn_transformer.hpp"
+#include "stages/work_chunk.hpp"
+
+namespace evd {
+
+enum class Mode { batch, sequential };
+
+struct DenoiserConfig {
+  Geometry geometry;
+  Mode mode = Mode::batch;
+  std::size_t batch_size = 256;
+  std::chrono::microseconds deadline{2000};  // a partial batch waits at most this long (push/pull)
+  int threads = 2;
+  int shards = 0;       // 0: one per thread
+  int tile_width = 32;  // columns per tile
+  float threshold = -1; // < 0: the model's own
+  std::size_t chunks_in_flight = 16;
+};
+
+struct DenoiserCounts {
+  std::uint64_t in = 0, kept = 0, removed = 0, invalid = 0, clamped = 0;
+};
+
+class Denoiser {
+ public:
+  // Called from a pipeline thread, in input order, for consecutive runs of events.
+  using Callback = std::function<void(std::span<const Event>, std::span<const Decision>)>;
+
+  Denoiser(std::shared_ptr<const GnnTransformer> model, DenoiserConfig config);
+  ~Denoiser();
+  Denoiser(const Denoiser&) = delete;
+  Denoiser& operator=(const Denoiser&) = delete;
+
+  // Decisions go to `callback` instead of the pull queue. Set before the first push.
+  void set_callback(Callback callback);
+  // Feeds events (in time order; a step back is clamped and counted). Blocks while the graph is full.
+  void push(std::span<const Event> events);
+  // Sends any partial batch and waits until every pushed event has its decision.
+  void flush();
+  // Moves up to `max` decisions, in input order, into `out` (appending); returns how many.
+  std::size_t pull(std::vector<Decision>& out, std::size_t max = SIZE_MAX);
+
+  // The one-shot form: writes the kept events of [begin, end) to `out`.
+  template <class InputIt, class OutputIt>
+  OutputIt process(InputIt begin, InputIt end, OutputIt out);
+
+  DenoiserCounts counts() const;
+  const DenoiserConfig& config() const;
+  // Per-event time from push() to decision, nanoseconds, when recording is on (benchmarks).
+  void record_latency(bool on);
+  std::vector<std::int64_t> take_latencies();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+template <class InputIt, class OutputIt>
+OutputIt Denoiser::process(InputIt begin, InputIt end, OutputIt out) {
+  std::vector<Event> events(begin, end);
+  std::vector<Decision> decisions;
+  push(events);
+  flush();
+  pull(decisions);
+  for (std::size_t i = 0; i < events.size() && i < decisions.size(); ++i)
+    if (decisions[i].keep) *out++ = events[i];
+  return out;
+}
+
+}  // namespace evd

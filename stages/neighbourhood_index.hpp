@@ -1,0 +1,51 @@
+// The spatiotemporal index of one shard: per pixel, a ring of its most recent events (time and
+// stream position), enough to answer "the latest N_max - 1 earlier events within L pixels and T
+// microseconds" exactly as a scan of the whole stream would (SYSTEM.md, The model: local volume).
+//
+// Promises: query() returns the neighbours latest first, ties in time broken by later stream
+// position first, and only events inserted before the query; insert() must be called in stream
+// order. A shard inserts every event it may be asked about: its own and those within L of its
+// columns (halo copies).
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "io/event.hpp"
+
+namespace evd {
+
+struct Window {
+  int L = 2;                  // half-width in pixels
+  std::int64_t T_us = 50'000; // depth in time, inclusive: t >= t_event - T
+  int N_max = 10;             // nodes per graph, the event included
+};
+
+struct Neighbour {
+  std::int64_t t;
+  std::uint64_t seq;  // stream position
+  std::int16_t dx, dy;
+};
+
+class NeighbourhoodIndex {
+ public:
+  NeighbourhoodIndex(const Geometry& geometry, const Window& window);
+
+  void insert(const Event& e, std::uint64_t seq);
+  // Appends to `out` (cleared first) the latest N_max - 1 neighbours of `e`, latest first.
+  void query(const Event& e, std::vector<Neighbour>& out) const;
+
+ private:
+  struct Slot {
+    std::int64_t t;
+    std::uint64_t seq;
+  };
+  Geometry geometry_;
+  Window window_;
+  int ring_;  // N_max - 1 slots per pixel
+  std::vector<Slot> slots_;           // [pixel][ring_]
+  std::vector<std::uint8_t> count_;   // filled slots per pixel
+  std::vector<std::uint8_t> head_;    // next slot to write per pixel
+};
+
+}  // namespace evd

@@ -1,0 +1,41 @@
+// The messages of the denoising dataflow: a chunk of consecutive input events with a slot for
+// each one's decision, and the graphs one shard built for its part of a chunk.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "io/event.hpp"
+#include "model/graph_batch.hpp"
+
+namespace evd {
+
+struct Decision {
+  float score = 0.f;      // p(real) for the model; a filter's support in [0, 1]
+  std::uint8_t keep = 0;  // 1: real activity, kept
+  std::uint8_t valid = 1; // 0: outside the geometry, never scored (keep = 0)
+};
+
+struct WorkChunk {
+  std::uint64_t seq = 0;          // chunk number, consecutive from 0
+  std::uint64_t first_event = 0;  // stream position of events[0]
+  std::vector<Event> events;
+  std::vector<Decision> decisions;  // filled by the shards' inference, one per event
+  std::vector<std::int64_t> enqueued_ns;  // per event, when it entered the pipeline (for latency)
+};
+using WorkChunkPtr = std::shared_ptr<WorkChunk>;
+
+// One shard's graphs for one chunk: batches of at most B events, each graph tagged with its
+// event's index in the chunk.
+struct ShardBatches {
+  WorkChunkPtr chunk;
+  struct Batch {
+    GraphBatch graphs;
+    std::vector<std::uint32_t> index;
+  };
+  std::vector<Batch> batches;
+};
+using ShardBatchesPtr = std::shared_ptr<ShardBatches>;
+
+}  // namespace evd

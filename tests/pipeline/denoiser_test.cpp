@@ -1,0 +1,149 @@
+// The streaming denoiser's invariants (SYSTEM.md): every event gets exactly one decision, in
+// input order; decisions and scores are bitwise identical for both modes, batch sizes 1..4096,
+// 1 and 2 threads, every shard count and tile width, and equal to a single-threaded brute-force
+// reference; and the golden stream's p_real through the whole pipeline.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <sstream>
+
+#include "pipeline/denoiser.hpp"
+#include "stages/graph_builder.hpp"
+#include "tests/stages/brute_force.hpp"
+#include "tests/support.hpp"
+
+namespace evd {
+namespace {
+
+std::vector<float> reference_scores(const GnnTransformer& model, const std::vector<Event>& events) {
+  const Window w{model.spec().L, model.spec().T_us, model.spec().N_max};
+  std::vector<float> out(events.size());
+  for (std::size_t i = 0; i < events.size(); ++i) {
+    GraphBatch b;
+    b.reset(w.N_max, 1);
+    append_graph(b, events[i], test::brute_force_neighbours(events, i, w), w);
+    model.score(b, &out[i]);
+  }
+  return out;
+}
+
+std::vector<Decision> run(const std::shared_ptr<const GnnTransformer>& model, const std::vector<Event>& events, DenoiserConfig c,
+                          std::size_t push_size) {
+  Denoiser d(model, c);
+  std::vector<Decision> out;
+  for (std::size_t i = 0; i < events.size(); i += push_size)
+    d.push(std::span<const Event>(events.data() + i, std::min(push_size, events.size() - i)));
+  d.flush();
+  d.pull(out);
+  const auto counts = d.counts();
+  EXPECT_EQ(counts.in, events.size());
+  EXPECT_EQ(counts.kept + counts.removed, events.size());
+  return out;
+}
+
+TEST(Denoiser, IdenticalForEveryModeBatchThreadShardAndTile) {
+  const Geometry g{48, 32};
+  const auto events = test::crowded_stream(g, 2500, 21);
+  ModelSpec spec;
+  spec.T_us = 4000;  // dense graphs on this short stream
+  auto model = std::make_shared<const GnnTransformer>(GnnTransformer::random(spec, 4));
+  const auto reference = reference_scores(*model, events);
+  struct Setting {
+    Mode mode;
+    std::size_t batch;
+    int threads, shards, tile;
+  };
+  for (const Setting s : {Setting{Mode::batch, 256, 2, 0, 32}, Setting{Mode::batch, 1, 1, 1, 32}, Setting{Mode::batch, 7, 2, 3, 8},
+                          Setting{Mode::batch, 4096, 2, 7, 16}, Setting{Mode::batch, 64, 1, 2, 8}, Setting{Mode::sequential, 1, 2, 2, 32},
+                          Setting{Mode::sequential, 1, 1, 1, 32}}) {
+    DenoiserConfig c;
+    c.geometry = g;
+    c.mode = s.mode;
+    c.batch_size = s.batch;
+    c.threads = s.threads;
+    c.shards = s.shards;
+    c.tile_width = s.tile;
+    const auto decisions = run(model, events, c, 333);
+    ASSERT_EQ(decisions.size(), events.size());
+    for (std::size_t i = 0; i < events.size(); ++i) {
+      ASSERT_EQ(decisions[i].score, reference[i]) << "batch " << s.batch << " threads " << s.threads << " shards " << s.shards << " event " << i;
+      ASSERT_EQ(decisions[i].keep, reference[i] >= model->spec().threshold);
+    }
+  }
+}
+
+TEST(Denoiser, CallbackDeliversInInputOrderAndCountsInvalidEvents) {
+  const Geometry g{20, 20};
+  auto model = std::make_shared<const GnnTransformer>(GnnTransformer::random(ModelSpec{}, 2));
+  std::vector<Event> events = test::crowded_stream(g, 1000, 4);
+  events[10].x = 20;   // outside
+  events[500].y = -1;  // outside
+  DenoiserConfig c;
+  c.geometry = g;
+  c.batch_size = 50;
+  Denoiser d(model, c);
+  std::vector<Event> seen;
+  std::size_t invalid = 0;
+  d.set_callback([&](std::span<const Event> ev, std::span<const Decision> dec) {
+    seen.insert(seen.end(), ev.begin(), ev.end());
+    for (const auto& x : dec) invalid += !x.valid;
+  });
+  d.push(events);
+  d.flush();
+  ASSERT_EQ(seen.size(), events.size());
+  EXPECT_EQ(seen, events);
+  EXPECT_EQ(invalid, 2u);
+  EXPECT_EQ(d.counts().invalid, 2u);
+}
+
+TEST(Denoiser, OneShotProcessWritesTheKeptEvents) {
+  const Geometry g{30, 30};
+  auto model = std::make_shared<const GnnTransformer>(GnnTransformer::random(ModelSpec{}, 6));
+  const auto events = test::crowded_stream(g, 800, 9);
+  const auto ref = reference_scores(*model, events);
+  DenoiserConfig c;
+  c.geometry = g;
+  c.threshold = 0.5f;
+  Denoiser d(model, c);
+  std::vector<Event> kept;
+  d.process(events.begin(), events.end(), std::back_inserter(kept));
+  std::vector<Event> want;
+  for (std::size_t i = 0; i < events.size(); ++i)
+    if (ref[i] >= 0.5f) want.push_back(events[i]);
+  EXPECT_EQ(kept, want);
+}
+
+TEST(Denoiser, GoldenStreamThroughTheWholePipeline) {
+  EVD_REQUIRE_SHARED_FILE(stream, "golden/stream-7q-2l.txt");
+  EVD_REQUIRE_SHARED_FILE(weights, "golden/model-7q-2l.safetensors");
+  auto model = std::make_shared<const GnnTransformer>(GnnTransformer::load(weights));
+  std::ifstream in(stream);
+  std::vector<Event> events;
+  std::vector<double> expected;
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream s(line);
+    long long t;
+    int x, y, p;
+    double pr;
+    s >> t >> x >> y >> p >> pr;
+    events.push_back(Event{t, static_cast<std::int16_t>(x), static_cast<std::int16_t>(y), static_cast<std::uint8_t>(p)});
+    expected.push_back(pr);
+  }
+  ASSERT_EQ(events.size(), 3000u);
+  for (int threads : {1, 2}) {
+    DenoiserConfig c;
+    c.geometry = {24, 18};
+    c.threads = threads;
+    c.shards = threads == 1 ? 1 : 3;
+    c.tile_width = 8;
+    c.batch_size = 100;
+    const auto decisions = run(model, events, c, 250);
+    ASSERT_EQ(decisions.size(), events.size());
+    for (std::size_t i = 0; i < events.size(); ++i) ASSERT_NEAR(decisions[i].score, expected[i], 1e-5) << "event " << i;
+  }
+}
+
+}  // namespace
+}  // namespace evd
