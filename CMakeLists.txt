@@ -6,6 +6,7 @@ option(EVD_BUILD_TESTS      "Build the GoogleTest suite"                    ON)
 option(EVD_BUILD_BENCHMARKS "Build the Google Benchmark programs in bench/" ON)
 option(EVD_BUILD_EXAMPLES   "Build the programs in examples/"               ON)
 option(EVD_BUILD_FUZZERS    "Build the libFuzzer targets (needs clang)"     OFF)
+set(EVD_ARCH "native" CACHE STRING "-march= for every target ('' for the compiler's default, portable binaries)")
 set(EVD_SANITIZE "" CACHE STRING "Sanitizers for every target: '', 'address,undefined' or 'thread'")
 
 set(CMAKE_CXX_STANDARD 20)
@@ -22,6 +23,10 @@ if(CCACHE_PROGRAM)
 endif()
 
 add_compile_options(-Wall -Wextra -Wpedantic)
+if(EVD_ARCH)
+  # The model's arithmetic runs across the batch in SIMD lanes: the wider the better.
+  add_compile_options(-march=${EVD_ARCH})
+endif()
 if(EVD_BUILD_FUZZERS)
   # Coverage instrumentation for the library; the fuzz targets add the libFuzzer main.
   add_compile_options(-fsanitize=fuzzer-no-link)

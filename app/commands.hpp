@@ -12,5 +12,8 @@ using Runner = std::function<int()>;
 Runner add_info_command(CLI::App& app);
 Runner add_convert_command(CLI::App& app);
 Runner add_generate_command(CLI::App& app);
+Runner add_model_command(CLI::App& app);
+Runner add_filter_command(CLI::App& app);
+Runner add_bench_command(CLI::App& app);
 
 }  // namespace evd::app

@@ -5,6 +5,7 @@
 
 #include "app/commands.hpp"
 #include "io/error.hpp"
+#include "model/safetensors.hpp"
 
 int main(int argc, char** argv) {
   auto logger = spdlog::stderr_color_mt("evdenoise");
@@ -24,6 +25,9 @@ int main(int argc, char** argv) {
   add(evd::app::add_info_command);
   add(evd::app::add_convert_command);
   add(evd::app::add_generate_command);
+  add(evd::app::add_model_command);
+  add(evd::app::add_filter_command);
+  add(evd::app::add_bench_command);
 
   CLI11_PARSE(app, argc, argv);
   if (verbose) spdlog::set_level(spdlog::level::debug);
@@ -31,6 +35,9 @@ int main(int argc, char** argv) {
     for (auto& [command, run] : commands)
       if (command->parsed()) return run();
   } catch (const evd::FormatError& e) {
+    spdlog::error("{}", e.what());
+    return 2;
+  } catch (const evd::ModelError& e) {
     spdlog::error("{}", e.what());
     return 2;
   } catch (const CLI::Error& e) {

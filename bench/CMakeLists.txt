@@ -2,3 +2,7 @@
 add_executable(evdenoise_bench_io io_read_bench.cpp)
 target_link_libraries(evdenoise_bench_io PRIVATE evdenoise::evdenoise benchmark::benchmark)
 target_compile_definitions(evdenoise_bench_io PRIVATE EVD_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
+
+add_executable(evdenoise_bench_stages stages_bench.cpp)
+target_link_libraries(evdenoise_bench_stages PRIVATE evdenoise::evdenoise benchmark::benchmark)
+target_compile_definitions(evdenoise_bench_stages PRIVATE EVD_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")

@@ -70,9 +70,11 @@ struct Denoiser::Impl {
   std::vector<std::int64_t> latencies;
 
   Impl(std::shared_ptr<const GnnTransformer> m, DenoiserConfig c)
-      // No slot is reserved for the caller: `threads` workers run the graph while the caller's
-      // thread reads input and pushes it.
-      : model(std::move(m)), config(c), arena(std::max(1, c.threads), 0) {
+      // Batch mode reserves no slot for the caller: `threads` workers run the graph while the
+      // caller's thread reads input and pushes it. Sequential mode runs each event through the
+      // graph on the caller's thread (plus threads - 1 workers), with no hand-off to wait for.
+      : model(std::move(m)), config(c),
+        arena(std::max(1, c.threads), c.mode == Mode::sequential ? 1 : 0) {
     if (!config.geometry.known()) throw std::invalid_argument("Denoiser needs the sensor geometry");
     if (config.batch_size == 0) config.batch_size = 1;
     const ModelSpec& spec = model->spec();
@@ -151,6 +153,17 @@ struct Denoiser::Impl {
     if (!pending || pending->events.empty()) return;
     WorkChunkPtr c = std::move(pending);
     pending.reset();
+    if (config.mode == Mode::sequential) {
+      {
+        std::lock_guard lock(mutex);
+        ++in_flight;
+      }
+      arena.execute([&] {
+        entry->try_put(c);
+        graph->wait_for_all();
+      });
+      return;
+    }
     {
       std::unique_lock lock(mutex);
       space.wait(lock, [&] { return in_flight < std::max<std::size_t>(1, config.chunks_in_flight); });

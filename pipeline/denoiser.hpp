@@ -6,7 +6,12 @@
 // state). In batch mode events travel in chunks of `batch_size`; in sequential mode every event
 // is its own message through the whole graph. Decisions and scores are identical for any mode,
 // batch size, thread count, shard count and tile width. At most `chunks_in_flight` chunks are
-// inside the graph at once: push() blocks beyond that, so memory stays flat on endless streams.
+// inside the graph at once (one event in sequential mode): push() blocks beyond that, so memory
+// stays flat on endless streams.
+//
+// The arena asks TBB for `threads` workers; TBB grants at most its global limit (by default the
+// core count minus one). A program that wants every core busy raises that limit itself with
+// tbb::global_control, as the evdenoise command does; the library never does.
 #pragma once
 
 #include <chrono>

@@ -36,16 +36,13 @@ class NeighbourhoodIndex {
   void query(const Event& e, std::vector<Neighbour>& out) const;
 
  private:
-  struct Slot {
-    std::int64_t t;
-    std::uint64_t seq;
-  };
   Geometry geometry_;
   Window window_;
-  int ring_;  // N_max - 1 slots per pixel
-  std::vector<Slot> slots_;           // [pixel][ring_]
-  std::vector<std::uint8_t> count_;   // filled slots per pixel
-  std::vector<std::uint8_t> head_;    // next slot to write per pixel
+  int ring_;  // N_max - 1 entries per pixel, newest first
+  // [pixel][ring_], newest first; empty entries hold a time older than any window reaches, so
+  // that a query needs no per-pixel count.
+  std::vector<std::int64_t> t_;
+  std::vector<std::uint64_t> seq_;  // read only to break ties in time
 };
 
 }  // namespace evd

@@ -1,0 +1,112 @@
+// `evdenoise filter IN OUT --model FILE`: the kept events to OUT, optionally every decision to
+// a text file, and a summary.
+#include <charconv>
+#include <chrono>
+#include <cstdio>
+#include <spdlog/spdlog.h>
+#include <tbb/global_control.h>
+
+#include "app/commands.hpp"
+#include "app/denoiser_flags.hpp"
+#include "app/progress.hpp"
+#include "app/reader_flags.hpp"
+#include "io/reader.hpp"
+#include "io/writer.hpp"
+#include "pipeline/denoiser.hpp"
+
+namespace evd::app {
+namespace {
+
+// One line per input event: t x y p keep score.
+class DecisionLog {
+ public:
+  explicit DecisionLog(const std::string& path) : file_(std::fopen(path.c_str(), "w")), path_(path) {
+    if (!file_) throw FormatError(path, 0, "cannot create the decisions file");
+    std::fputs("# t x y p keep score\n", file_);
+  }
+  ~DecisionLog() {
+    if (file_) std::fclose(file_);
+  }
+  void write(std::span<const Event> events, std::span<const Decision> decisions) {
+    char line[96];
+    for (std::size_t i = 0; i < events.size(); ++i) {
+      const Event& e = events[i];
+      const int n = std::snprintf(line, sizeof line, "%lld %d %d %d %d %.6f\n", static_cast<long long>(e.t), e.x, e.y, e.p,
+                                  decisions[i].keep, static_cast<double>(decisions[i].score));
+      std::fwrite(line, 1, static_cast<std::size_t>(n), file_);
+    }
+  }
+
+ private:
+  std::FILE* file_;
+  std::string path_;
+};
+
+}  // namespace
+
+Runner add_filter_command(CLI::App& app) {
+  auto* cmd = app.add_subcommand("filter", "denoise a recording: kept events to OUT");
+  struct Args {
+    std::string in, out, decisions;
+    ReaderFlags reader;
+    DenoiserFlags denoiser;
+  };
+  auto a = std::make_shared<Args>();
+  cmd->add_option("IN", a->in, "input event file")->required();
+  cmd->add_option("OUT", a->out, "output file for the kept events; its extension picks the format")->required();
+  cmd->add_option("--decisions", a->decisions, "also write 't x y p keep score' per input event to this file");
+  a->reader.add_to(*cmd);
+  a->denoiser.add_to(*cmd);
+  return [a]() {
+    auto reader = open_reader(a->in, a->reader.options());
+    // The program may set TBB's global limit for itself: the workers plus this reading thread.
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(a->denoiser.threads) + 1);
+    auto denoiser = a->denoiser.make(reader->geometry());
+    WriterOptions wo;
+    wo.geometry = reader->geometry();
+    auto writer = open_writer(a->out, wo);
+    std::unique_ptr<DecisionLog> log;
+    if (!a->decisions.empty()) log = std::make_unique<DecisionLog>(a->decisions);
+    EventChunk kept;
+    denoiser->set_callback([&](std::span<const Event> events, std::span<const Decision> decisions) {
+      kept.events.clear();
+      for (std::size_t i = 0; i < events.size(); ++i)
+        if (decisions[i].keep) kept.events.push_back(events[i]);
+      writer->write(kept);
+      if (log) log->write(events, decisions);
+    });
+    Progress progress("filtering", reader->file_size());
+    const auto start = std::chrono::steady_clock::now();
+    EventChunk chunk;
+    int status = 0;
+    try {
+      while (reader->read(chunk)) {
+        denoiser->push(chunk.events);
+        progress.update(reader->bytes_read(), denoiser->counts().in);
+      }
+    } catch (const FormatError& e) {
+      progress.finish();
+      spdlog::error("{}", e.what());
+      spdlog::error("the events before the fault were filtered");
+      status = 2;
+    }
+    denoiser->flush();
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    writer->close();
+    progress.finish();
+    const DenoiserCounts c = denoiser->counts();
+    const std::uint64_t invalid = c.invalid + reader->stats().out_of_geometry;
+    std::printf("events in   %llu\nkept        %llu (%.1f%%)\nremoved     %llu\ninvalid     %llu (outside the geometry; reader %llu, pipeline %llu)\n",
+                static_cast<unsigned long long>(c.in + reader->stats().out_of_geometry), static_cast<unsigned long long>(c.kept),
+                c.in ? 100.0 * static_cast<double>(c.kept) / static_cast<double>(c.in) : 0.0,
+                static_cast<unsigned long long>(c.removed - c.invalid), static_cast<unsigned long long>(invalid),
+                static_cast<unsigned long long>(reader->stats().out_of_geometry), static_cast<unsigned long long>(c.invalid));
+    std::printf("wall time   %.3f s\nthroughput  %.3f Mev/s (%s mode, batch %zu, %d threads)\n", seconds,
+                seconds > 0 ? static_cast<double>(c.in) / seconds / 1e6 : 0.0,
+                denoiser->config().mode == Mode::sequential ? "sequential" : "batch", denoiser->config().batch_size,
+                denoiser->config().threads);
+    return status;
+  };
+}
+
+}  // namespace evd::app

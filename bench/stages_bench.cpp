@@ -1,0 +1,91 @@
+// The stages one by one, on the real DAVIS346 recording (or a synthetic stream without it):
+// index insert + query, graph building, and inference per batch size.
+// Run: build/bench/evdenoise_bench_stages
+#include <benchmark/benchmark.h>
+
+#include <filesystem>
+
+#include "io/reader.hpp"
+#include "model/gnn_transformer.hpp"
+#include "stages/graph_builder.hpp"
+#include "stages/shard_stage.hpp"
+#include "stages/synthetic_scene.hpp"
+
+namespace {
+
+const std::vector<evd::Event>& recording() {
+  static const std::vector<evd::Event> events = [] {
+    const std::filesystem::path demo = std::filesystem::path(EVD_SHARED_DATA_DIR) / "emlb-demo-davis346/demo-01.aedat4";
+    if (std::filesystem::exists(demo)) return evd::read_all(demo.string()).events;
+    evd::SyntheticScene scene({});
+    evd::EventChunk all, c;
+    while (scene.next(c)) all.append(c);
+    return all.events;
+  }();
+  return events;
+}
+
+const evd::Geometry kGeometry{346, 260};
+const evd::Window kWindow{2, 50'000, 10};
+
+void BM_IndexInsertQuery(benchmark::State& state) {
+  const auto& events = recording();
+  std::vector<evd::Neighbour> out;
+  std::size_t found = 0;
+  for (auto _ : state) {
+    evd::NeighbourhoodIndex index(kGeometry, kWindow);
+    for (std::size_t i = 0; i < events.size(); ++i) {
+      index.query(events[i], out);
+      found += out.size();
+      index.insert(events[i], i);
+    }
+  }
+  benchmark::DoNotOptimize(found);
+  state.SetItemsProcessed(static_cast<std::int64_t>(events.size() * state.iterations()));
+}
+BENCHMARK(BM_IndexInsertQuery)->Unit(benchmark::kMillisecond);
+
+void BM_ShardGraphBuilding(benchmark::State& state) {
+  const auto& events = recording();
+  for (auto _ : state) {
+    evd::ShardStage stage(kGeometry, kWindow, {1, 32}, 0, 256);
+    for (std::size_t start = 0, seq = 0; start < events.size(); start += 4096, ++seq) {
+      auto c = std::make_shared<evd::WorkChunk>();
+      c->seq = seq;
+      c->first_event = start;
+      c->events.assign(events.begin() + static_cast<long>(start), events.begin() + static_cast<long>(std::min(events.size(), start + 4096)));
+      c->decisions.resize(c->events.size());
+      benchmark::DoNotOptimize(stage.process(c));
+    }
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(events.size() * state.iterations()));
+}
+BENCHMARK(BM_ShardGraphBuilding)->Unit(benchmark::kMillisecond);
+
+void BM_Inference(benchmark::State& state) {
+  const auto batch_size = static_cast<std::size_t>(state.range(0));
+  evd::ModelSpec spec;  // 7Q, 2 + 2 layers
+  const evd::GnnTransformer model = evd::GnnTransformer::random(spec, 1);
+  // Real graphs: the first events of the recording with their neighbours.
+  const auto& events = recording();
+  evd::NeighbourhoodIndex index(kGeometry, kWindow);
+  std::vector<evd::Neighbour> out;
+  evd::GraphBatch batch;
+  batch.reset(kWindow.N_max, batch_size);
+  for (std::size_t i = 0; batch.size < batch_size; ++i) {
+    index.query(events[20'000 + i], out);
+    evd::append_graph(batch, events[20'000 + i], out, kWindow);
+    index.insert(events[20'000 + i], i);
+  }
+  std::vector<float> p(batch_size);
+  for (auto _ : state) {
+    model.score(batch, p.data());
+    benchmark::DoNotOptimize(p.data());
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(batch_size * state.iterations()));
+}
+BENCHMARK(BM_Inference)->Arg(1)->Arg(16)->Arg(64)->Arg(256)->Arg(1024)->Arg(4096);
+
+}  // namespace
+
+BENCHMARK_MAIN();
