@@ -7,6 +7,7 @@
 #include <concurrentqueue/concurrentqueue.h>
 #pragma GCC diagnostic pop
 #include <tbb/flow_graph.h>
+#include <tbb/global_control.h>
 #include <tbb/task_arena.h>
 
 #include <atomic>
@@ -27,8 +28,16 @@ std::int64_t now_ns() {
 }  // namespace
 
 struct Denoiser::Impl {
+  // TBB's global limit counts the threads that may run tasks at once, callers included; asking
+  // an arena for more workers than it leaves only draws a warning, so ask for what there is.
+  static int available_workers(const DenoiserConfig& c) {
+    const auto limit = static_cast<int>(tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism));
+    return std::min(std::max(1, c.threads), limit - 1);
+  }
+
   std::shared_ptr<const GnnTransformer> model;
   DenoiserConfig config;
+  int workers;
   Window window;
   float threshold;
   int shard_count;
@@ -73,8 +82,8 @@ struct Denoiser::Impl {
       // Batch mode reserves no slot for the caller: `threads` workers run the graph while the
       // caller's thread reads input and pushes it. Sequential mode runs each event through the
       // graph on the caller's thread (plus threads - 1 workers), with no hand-off to wait for.
-      : model(std::move(m)), config(c),
-        arena(std::max(1, c.threads), c.mode == Mode::sequential ? 1 : 0) {
+      : model(std::move(m)), config(c), workers(available_workers(c)),
+        arena(std::max(1, c.threads), c.mode == Mode::sequential || workers < std::max(1, c.threads) ? 1 : 0) {
     if (!config.geometry.known()) throw std::invalid_argument("Denoiser needs the sensor geometry");
     if (config.batch_size == 0) config.batch_size = 1;
     const ModelSpec& spec = model->spec();
@@ -153,7 +162,9 @@ struct Denoiser::Impl {
     if (!pending || pending->events.empty()) return;
     WorkChunkPtr c = std::move(pending);
     pending.reset();
-    if (config.mode == Mode::sequential) {
+    // Sequential mode runs each event through the graph on this thread, with nothing to hand
+    // off; so does a process whose TBB limit leaves no worker threads at all.
+    if (config.mode == Mode::sequential || workers <= 0) {
       {
         std::lock_guard lock(mutex);
         ++in_flight;

@@ -19,8 +19,10 @@ else
   "$cli" generate out/demo.h5 --duration 1 --noise-rate 2
   echo "[run] evdenoise info out/demo.h5"
   "$cli" info out/demo.h5
-  echo "[run] evdenoise convert out/demo.h5 out/demo.aedat4"
-  "$cli" convert out/demo.h5 out/demo.aedat4
-  echo "[run] evdenoise info out/demo.aedat4"
-  "$cli" info out/demo.aedat4
+  # No trained model ships yet (issue 6): the pipeline runs with random weights, so its
+  # decisions show the machinery and its speed, not denoising quality.
+  echo "[run] evdenoise model init out/random-7q-2l.safetensors (untrained: random weights)"
+  "$cli" model init --quantities 7 --layers 2 --seed 1 out/random-7q-2l.safetensors
+  echo "[run] evdenoise filter out/demo.h5 out/kept.aedat4 --model out/random-7q-2l.safetensors --decisions out/decisions.txt"
+  "$cli" filter out/demo.h5 out/kept.aedat4 --model out/random-7q-2l.safetensors --decisions out/decisions.txt
 fi
