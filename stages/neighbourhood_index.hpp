@@ -43,6 +43,9 @@ class NeighbourhoodIndex {
   // that a query needs no per-pixel count.
   std::vector<std::int64_t> t_;
   std::vector<std::uint64_t> seq_;  // read only to break ties in time
+  // Each pixel's newest time again, densely: a query scans these 25 (in a few cache lines that
+  // stay in L2) and touches a pixel's ring only when it has something inside the window.
+  std::vector<std::int64_t> newest_;
 };
 
 }  // namespace evd
