@@ -282,34 +282,32 @@ void GnnTransformer::score(const GraphBatch& batch, float* p_real, Trace* trace)
       for (int i = 0; i < k; ++i) trace->h[e * static_cast<std::size_t>(k) + static_cast<std::size_t>(i)] = w.h(i, static_cast<Eigen::Index>(e));
   }
 
+  // The two sub-blocks of every nn.Transformer layer (norm_first = False):
+  // x = norm(x + f(input)), and x = norm(x + linear2(relu(linear1(x)))).
+  const auto add_and_norm = [&](const Affine& f, const Rows& input, const Norm& n, Rows& x) {
+    affine(f.w, f.b, input, w.a);
+    x += w.a;
+    layer_norm(n.gamma, n.beta, x, w.scratch);
+  };
+  const auto feed_forward = [&](const Affine& ff1, const Affine& ff2, const Norm& n, Rows& x) {
+    affine(ff1.w, ff1.b, x, w.f);
+    w.f = w.f.max(0.f);
+    add_and_norm(ff2, w.f, n, x);
+  };
   const Rows* out = &w.h;
   if (spec_.layers > 0) {
     w.src = w.h;
     for (const auto& layer : encoder_) {
-      affine(layer.attention.w, layer.attention.b, w.src, w.a);
-      w.src += w.a;
-      layer_norm(layer.norm1.gamma, layer.norm1.beta, w.src, w.scratch);
-      affine(layer.ff1.w, layer.ff1.b, w.src, w.f);
-      w.f = w.f.max(0.f);
-      affine(layer.ff2.w, layer.ff2.b, w.f, w.a);
-      w.src += w.a;
-      layer_norm(layer.norm2.gamma, layer.norm2.beta, w.src, w.scratch);
+      add_and_norm(layer.attention, w.src, layer.norm1, w.src);
+      feed_forward(layer.ff1, layer.ff2, layer.norm2, w.src);
     }
     layer_norm(encoder_norm_.gamma, encoder_norm_.beta, w.src, w.scratch);
     w.mem.swap(w.src);
     affine(target_.w, target_.b, w.h, w.tgt);
     for (const auto& layer : decoder_) {
-      affine(layer.self_attention.w, layer.self_attention.b, w.tgt, w.a);
-      w.tgt += w.a;
-      layer_norm(layer.norm1.gamma, layer.norm1.beta, w.tgt, w.scratch);
-      affine(layer.cross_attention.w, layer.cross_attention.b, w.mem, w.a);
-      w.tgt += w.a;
-      layer_norm(layer.norm2.gamma, layer.norm2.beta, w.tgt, w.scratch);
-      affine(layer.ff1.w, layer.ff1.b, w.tgt, w.f);
-      w.f = w.f.max(0.f);
-      affine(layer.ff2.w, layer.ff2.b, w.f, w.a);
-      w.tgt += w.a;
-      layer_norm(layer.norm3.gamma, layer.norm3.beta, w.tgt, w.scratch);
+      add_and_norm(layer.self_attention, w.tgt, layer.norm1, w.tgt);
+      add_and_norm(layer.cross_attention, w.mem, layer.norm2, w.tgt);
+      feed_forward(layer.ff1, layer.ff2, layer.norm3, w.tgt);
     }
     layer_norm(decoder_norm_.gamma, decoder_norm_.beta, w.tgt, w.scratch);
     out = &w.tgt;

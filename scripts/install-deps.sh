@@ -12,6 +12,7 @@ packages=(
   liblz4-dev libzstd-dev zlib1g-dev
   libflatbuffers-dev flatbuffers-compiler flatbuffers-compiler-dev
   libpugixml-dev libhdf5-dev libmatio-dev libpng-dev nlohmann-json3-dev
+  hdf5-filter-plugin-blosc-serial  # DSEC files compress their HDF5 columns with Blosc
 )
 
 missing=()

@@ -60,6 +60,16 @@ EventChunk random_stream(const Geometry& g, std::size_t n, std::int64_t t0, std:
   return c;
 }
 
+std::string write_events(const std::string& path, const EventChunk& events, const Geometry& g, Aedat4Compression compression) {
+  WriterOptions wo;
+  wo.geometry = g;
+  wo.aedat4_compression = compression;
+  auto writer = open_writer(path, wo);
+  writer->write(events);
+  writer->close();
+  return read_bytes(path);
+}
+
 std::string read_bytes(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   std::ostringstream s;

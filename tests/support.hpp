@@ -8,6 +8,7 @@
 #include <string>
 
 #include "io/event.hpp"
+#include "io/writer.hpp"
 
 namespace evd::test {
 
@@ -32,6 +33,9 @@ class ScratchDir {
 EventChunk random_stream(const Geometry& g, std::size_t n, std::int64_t t0, std::uint64_t seed, bool labels);
 
 std::string read_bytes(const std::string& path);
+// Writes `events` to `path` in the format its extension names; returns the file's bytes.
+std::string write_events(const std::string& path, const EventChunk& events, const Geometry& g,
+                         Aedat4Compression compression = Aedat4Compression::lz4);
 void write_bytes(const std::string& path, const std::string& bytes);
 
 }  // namespace evd::test

@@ -27,12 +27,7 @@ TEST(Aedat4Table, WrittenTableDescribesEveryPacket) {
   const EventChunk events = test::random_stream(g, 20'000, 1'600'000'000'000'000, 5, false);
   for (auto compression : {Aedat4Compression::none, Aedat4Compression::lz4, Aedat4Compression::zstd}) {
     const std::string path = dir.file("t.aedat4");
-    WriterOptions wo;
-    wo.geometry = g;
-    wo.aedat4_compression = compression;
-    auto w = open_writer(path, wo);
-    w->write(events);
-    w->close();
+    test::write_events(path, events, g, compression);
     const auto table = read_aedat4_table(path);
     ASSERT_EQ(table.size(), 3u);  // 8192 + 8192 + 3616
     EXPECT_EQ(table[0].elements + table[1].elements + table[2].elements, 20'000);

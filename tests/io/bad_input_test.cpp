@@ -32,17 +32,6 @@ Outcome read_until_error(const std::string& path, ReaderOptions options = {}) {
   return o;
 }
 
-std::string write_stream(const std::string& path, const EventChunk& events, const Geometry& g,
-                         Aedat4Compression compression = Aedat4Compression::lz4) {
-  WriterOptions wo;
-  wo.geometry = g;
-  wo.aedat4_compression = compression;
-  auto writer = open_writer(path, wo);
-  writer->write(events);
-  writer->close();
-  return test::read_bytes(path);
-}
-
 void expect_prefix(const EventChunk& full, const EventChunk& part) {
   ASSERT_LE(part.size(), full.size());
   for (std::size_t i = 0; i < part.size(); ++i) ASSERT_EQ(part.events[i], full.events[i]) << "event " << i;
@@ -64,7 +53,7 @@ TEST_P(Truncated, ReportsOffsetAndKeepsEarlierEvents) {
   const Geometry g{346, 260};
   const EventChunk events = test::random_stream(g, 30'000, 1'000'000, 7, false);
   const std::string whole = dir.file(std::string("whole") + c.extension);
-  std::string bytes = write_stream(whole, events, g, Aedat4Compression::none);
+  std::string bytes = test::write_events(whole, events, g, Aedat4Compression::none);
   bytes.resize(bytes.size() - c.cut_from_end);
   const std::string cut = dir.file(std::string("cut") + c.extension);
   test::write_bytes(cut, bytes);
@@ -107,7 +96,7 @@ TEST(BadInput, CorruptedLz4PacketInAedat4) {
   const Geometry g{346, 260};
   const EventChunk events = test::random_stream(g, 30'000, 5, 3, false);  // 4 packets of 8192
   const std::string path = dir.file("bad.aedat4");
-  std::string bytes = write_stream(path, events, g, Aedat4Compression::lz4);
+  std::string bytes = test::write_events(path, events, g, Aedat4Compression::lz4);
   // Find the second packet: 14 B magic, 4 B size S, S B header, then {id, size, body}.
   auto u32 = [&](std::size_t at) {
     return std::uint32_t(static_cast<unsigned char>(bytes[at])) | std::uint32_t(static_cast<unsigned char>(bytes[at + 1])) << 8 |
@@ -205,7 +194,7 @@ TEST(BadInput, EventsOutsideTheGeometryAreCountedNotPassedOn) {
   EventChunk events;
   events.events = {Event{10, 5, 5, 1}, Event{11, 400, 5, 1}, Event{12, 5, 300, 0}, Event{13, 345, 259, 0}};
   const std::string path = dir.file("big.dat");
-  write_stream(path, events, big);
+  test::write_events(path, events, big);
   // The DAT header says 640x480; read it as a 346x260 stream by dropping its Width/Height.
   std::string bytes = test::read_bytes(path);
   for (const std::string key : {"% Width 640\n", "% Height 480\n"}) bytes.erase(bytes.find(key), key.size());
