@@ -4,9 +4,9 @@ target_include_directories(evdenoise_model PUBLIC $<BUILD_INTERFACE:${PROJECT_SO
 target_link_libraries(evdenoise_model PUBLIC Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json)
 # -fno-math-errno lets sqrt vectorise; no other fast-math: results must stay reproducible.
 target_compile_options(evdenoise_model PRIVATE -fno-math-errno)
-# GCC 12 reports false -Wmaybe-uninitialized inside its own avx512fintrin.h when Eigen's AVX-512
-# kernels are inlined (GCC bug 105593); only this target is affected.
+# GCC 12 reports false -W(maybe-)uninitialized inside its own avx512fintrin.h when Eigen's
+# AVX-512 kernels are inlined (GCC bug 105593); only this target is affected.
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
-  target_compile_options(evdenoise_model PRIVATE -Wno-maybe-uninitialized)
+  target_compile_options(evdenoise_model PRIVATE -Wno-maybe-uninitialized -Wno-uninitialized)
 endif()
 set_target_properties(evdenoise_model PROPERTIES POSITION_INDEPENDENT_CODE ON)

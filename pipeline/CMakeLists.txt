@@ -4,3 +4,9 @@ target_include_directories(evdenoise_pipeline PUBLIC $<BUILD_INTERFACE:${PROJECT
 target_include_directories(evdenoise_pipeline PRIVATE ${CONCURRENTQUEUE_INCLUDE_DIR})
 target_link_libraries(evdenoise_pipeline PUBLIC evdenoise_stages evdenoise_model TBB::tbb)
 set_target_properties(evdenoise_pipeline PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# oneTBB 2021.8's flow graph casts a task to its derived type after destroying it
+# (graph_task::destruct_and_deallocate), which UBSan's vptr check reports on every message.
+# The check stays on everywhere else; TBB's templates are instantiated only in this target.
+if(EVD_SANITIZE MATCHES "undefined")
+  target_compile_options(evdenoise_pipeline PRIVATE -fno-sanitize=vptr)
+endif()
