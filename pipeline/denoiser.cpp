@@ -231,7 +231,7 @@ Denoiser::Denoiser(std::shared_ptr<const GnnTransformer> model, DenoiserConfig c
     : impl_(std::make_unique<Impl>(std::move(model), config)) {}
 
 Denoiser::~Denoiser() {
-  if (impl_) impl_->arena.execute([&] { impl_->graph->wait_for_all(); });
+  if (impl_) impl_->flush();  // a partial batch still gets its decisions
 }
 
 void Denoiser::set_callback(Callback callback) { impl_->callback = std::move(callback); }
@@ -239,7 +239,6 @@ void Denoiser::push(std::span<const Event> events) { impl_->push(events); }
 void Denoiser::flush() { impl_->flush(); }
 
 std::size_t Denoiser::pull(std::vector<Decision>& out, std::size_t max) {
-  if (impl_->pending && std::chrono::steady_clock::now() - impl_->pending_since >= impl_->config.deadline) impl_->submit();
   std::size_t got = 0;
   Decision buffer[1024];
   while (got < max) {

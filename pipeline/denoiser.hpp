@@ -33,7 +33,7 @@ struct DenoiserConfig {
   Geometry geometry;
   Mode mode = Mode::batch;
   std::size_t batch_size = 256;
-  std::chrono::microseconds deadline{2000};  // a partial batch waits at most this long (push/pull)
+  std::chrono::microseconds deadline{2000};  // a partial batch older than this goes at the next push
   int threads = 2;
   int shards = 0;       // 0: one per thread
   int tile_width = 32;  // columns per tile
@@ -57,14 +57,18 @@ class Denoiser {
 
   // Decisions go to `callback` instead of the pull queue. Set before the first push.
   void set_callback(Callback callback);
-  // Feeds events (in time order; a step back is clamped and counted). Blocks while the graph is full.
+  // Feeds events (in time order; a step back is clamped and counted). Blocks while the graph is
+  // full. push(), flush() and counts() belong to one producer thread.
   void push(std::span<const Event> events);
-  // Sends any partial batch and waits until every pushed event has its decision.
+  // Sends any partial batch and waits until every pushed event has its decision. The destructor
+  // does the same.
   void flush();
-  // Moves up to `max` decisions, in input order, into `out` (appending); returns how many.
+  // Moves up to `max` decisions, in input order, into `out` (appending); returns how many. Any
+  // one consumer thread may call it while the producer pushes.
   std::size_t pull(std::vector<Decision>& out, std::size_t max = SIZE_MAX);
 
-  // The one-shot form: writes the kept events of [begin, end) to `out`.
+  // The one-shot form: writes the kept events of [begin, end) to `out`. For a denoiser used only
+  // this way (no callback, nothing pushed before).
   template <class InputIt, class OutputIt>
   OutputIt process(InputIt begin, InputIt end, OutputIt out);
 
