@@ -43,6 +43,7 @@ for format in text csv aedat2 aedat3 aedat4 evt2 evt3 dat hdf5 mat libcaer; do
   corpus="$build/corpus/$format"
   mkdir -p "$corpus"
   for s in $(seed_for "$format"); do [ -f "$seeds/$s" ] && cp "$seeds/$s" "$corpus/"; done
+  for r in tests/fuzz/regressions/"$format"-*; do [ -f "$r" ] && cp "$r" "$corpus/"; done
   [ "$format" = aedat3 ] && printf '#!AER-DAT3.1\r\n#Source 1: DAVIS346\r\n#!END-HEADER\r\n' > "$corpus/header"
   # libhdf5 and libmatio leak small allocations on some corrupt files (inside the libraries,
   # not in our calls); leak checking stays on for every reader of our own.
@@ -50,7 +51,7 @@ for format in text csv aedat2 aedat3 aedat4 evt2 evt3 dat hdf5 mat libcaer; do
   # size and they report it, where ASan would abort unless told to behave the same way.
   leaks=1
   asan="${ASAN_OPTIONS:-}"
-  case "$format" in hdf5|mat) leaks=0; asan="allocator_may_return_null=1:$asan" ;; esac
+  case "$format" in hdf5|mat) leaks=0; asan="detect_leaks=0:allocator_may_return_null=1:$asan" ;; esac
   echo "[fuzz] $format: ${seconds}s"
   if ! ASAN_OPTIONS="$asan" "$build/tests/fuzz/fuzz_$format" "$corpus" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
        -detect_leaks=$leaks \

@@ -14,6 +14,7 @@ add_executable(evdenoise_tests
   io/evt3_test.cpp
   io/hdf5_test.cpp
   io/aedat4_test.cpp
+  io/fuzz_regressions_test.cpp
   model/golden_test.cpp
   model/model_file_test.cpp
   stages/index_test.cpp
@@ -22,5 +23,6 @@ target_link_libraries(evdenoise_tests PRIVATE evdenoise::evdenoise GTest::gtest_
 target_include_directories(evdenoise_tests PRIVATE ${HDF5_INCLUDE_DIRS})
 target_compile_definitions(evdenoise_tests PRIVATE
   EVD_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
+  EVD_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   EVD_CLI_PATH="$<TARGET_FILE:evdenoise_cli>")
 gtest_discover_tests(evdenoise_tests DISCOVERY_TIMEOUT 60 PROPERTIES SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")

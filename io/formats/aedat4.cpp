@@ -215,10 +215,14 @@ class Aedat4Reader final : public ReaderBase {
       element_count_ = elements ? elements->size() : 0;
       next_element_ = 0;
     }
+    // The verifier checks the vector's length word but not that its 8-byte-aligned structs are
+    // aligned in a corrupt buffer, so the 16-byte events are read as bytes (formats.md §3.3).
+    const auto* bytes = reinterpret_cast<const std::uint8_t*>(packet_->Data());
     const std::size_t end = std::min<std::size_t>(element_count_, next_element_ + max_events);
     for (; next_element_ < end; ++next_element_) {
-      const aedat4::Event* e = packet_->Get(static_cast<flatbuffers::uoffset_t>(next_element_));
-      admit(out, e->timestamp(), e->x(), e->y(), e->polarity());
+      const std::uint8_t* e = bytes + 16 * next_element_;
+      admit(out, static_cast<std::int64_t>(load_le64(e)), static_cast<std::int16_t>(load_le16(e + 8)),
+            static_cast<std::int16_t>(load_le16(e + 10)), e[12] != 0);
     }
   }
 
