@@ -1,9 +1,13 @@
 #!/usr/bin/env bash
-# Builds the libFuzzer targets with clang (ASan + UBSan) and runs each reader's fuzzer for a fixed
-# time from a seed corpus of small valid files. Usage: scripts/fuzz.sh [SECONDS_PER_READER]
+# Builds the libFuzzer targets with clang (ASan + UBSan) and runs each reader's fuzzer from a seed
+# corpus of small valid files: a fixed random seed and a fixed number of inputs, capped at
+# SECONDS, so that a CI run is repeatable; FUZZ_SEED and FUZZ_RUNS change them for longer hunts
+# by hand. Usage: scripts/fuzz.sh [SECONDS_PER_READER]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${1:-20}
+fuzz_seed=${FUZZ_SEED:-1}
+fuzz_runs=${FUZZ_RUNS:-150000}
 build=build-fuzz
 CC=clang CXX=clang++ cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DEVD_BUILD_FUZZERS=ON -DEVD_BUILD_TESTS=OFF -DEVD_BUILD_BENCHMARKS=OFF -DEVD_BUILD_EXAMPLES=OFF \
@@ -53,7 +57,7 @@ for format in text csv aedat2 aedat3 aedat4 evt2 evt3 dat hdf5 mat libcaer; do
   asan="${ASAN_OPTIONS:-}"
   case "$format" in hdf5|mat) leaks=0; asan="detect_leaks=0:allocator_may_return_null=1:$asan" ;; esac
   echo "[fuzz] $format: ${seconds}s"
-  if ! ASAN_OPTIONS="$asan" "$build/tests/fuzz/fuzz_$format" "$corpus" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
+  if ! ASAN_OPTIONS="$asan" "$build/tests/fuzz/fuzz_$format" "$corpus" -seed="$fuzz_seed" -runs="$fuzz_runs" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
        -detect_leaks=$leaks \
        -print_final_stats=1 -artifact_prefix="$build/crash-$format-" > "$build/fuzz-$format.log" 2>&1; then
     echo "[fuzz] $format FAILED: see $build/fuzz-$format.log"; tail -40 "$build/fuzz-$format.log"; failed=1
