@@ -94,7 +94,6 @@ class Aedat2Reader final : public ReaderBase {
       }
       if (v.rfind("#End Of ASCII Header", 0) == 0) break;
     }
-    data_start_ = source_.offset();
     const bool dvs128 = chip.size() >= 6 && chip.compare(chip.size() - 6, 6, "DVS128") == 0;
     layout_ = dvs128 ? ChipLayout::dvs128 : ChipLayout::davis;
     if (dvs128) from_file = {128, 128};
@@ -149,7 +148,6 @@ class Aedat2Reader final : public ReaderBase {
   ChipLayout layout_ = ChipLayout::davis;
   bool bit10_noise_ = false;
   std::int64_t time_origin_ = 0;
-  std::uint64_t data_start_ = 0;
 };
 
 class Aedat2Writer final : public EventWriter {
