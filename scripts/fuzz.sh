@@ -45,6 +45,7 @@ seed_for() {
 failed=0
 for format in text csv aedat2 aedat3 aedat4 evt2 evt3 dat hdf5 mat libcaer; do
   corpus="$build/corpus/$format"
+  rm -rf "$corpus"  # the fuzzer adds to its corpus: start each run from the seeds alone
   mkdir -p "$corpus"
   for s in $(seed_for "$format"); do [ -f "$seeds/$s" ] && cp "$seeds/$s" "$corpus/"; done
   for r in tests/fuzz/regressions/"$format"-*; do [ -f "$r" ] && cp "$r" "$corpus/"; done

@@ -217,6 +217,7 @@ class Aedat4Reader final : public ReaderBase {
     }
     // The verifier checks the vector's length word but not that its 8-byte-aligned structs are
     // aligned in a corrupt buffer, so the 16-byte events are read as bytes (formats.md §3.3).
+    if (!packet_) return;  // a packet without an elements vector holds no events
     const auto* bytes = reinterpret_cast<const std::uint8_t*>(packet_->Data());
     const std::size_t end = std::min<std::size_t>(element_count_, next_element_ + max_events);
     for (; next_element_ < end; ++next_element_) {
