@@ -37,7 +37,7 @@ void BM_IndexInsertQuery(benchmark::State& state) {
     for (std::size_t i = 0; i < events.size(); ++i) {
       index.query(events[i], out);
       found += out.size();
-      index.insert(events[i], i);
+      index.insert(events[i]);
     }
   }
   benchmark::DoNotOptimize(found);
@@ -74,8 +74,8 @@ void BM_Inference(benchmark::State& state) {
   batch.reset(kWindow.N_max, batch_size);
   for (std::size_t i = 0; batch.size < batch_size; ++i) {
     index.query(events[20'000 + i], out);
-    evd::append_graph(batch, events[20'000 + i], out, kWindow);
-    index.insert(events[20'000 + i], i);
+    evd::GraphBuilder(kWindow).append(batch, events[20'000 + i], out);
+    index.insert(events[20'000 + i]);
   }
   std::vector<float> p(batch_size);
   for (auto _ : state) {

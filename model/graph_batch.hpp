@@ -9,20 +9,30 @@
 
 namespace evd {
 
+// The feature maps (SYSTEM.md, The model), defined once: the graph builder tabulates them.
+// An offset of d pixels in a volume of half-width L:
+inline float offset_feature(int d, int L) { return static_cast<float>(0.05 + 0.9 * static_cast<double>(d + L) / (2.0 * L)); }
+// An age in a volume of depth T, given age_scale(T):
+inline double age_scale(std::int64_t T) { return 0.9 / static_cast<double>(T); }
+inline float age_feature(std::int64_t age_us, std::int64_t T, double scale) { return static_cast<float>(0.05 + static_cast<double>(T - age_us) * scale); }
+
 struct GraphBatch {
+  // The model reads events in tiles of this many (one AVX-512 vector): storage is rounded up.
+  static constexpr std::size_t kTile = 16;
+
   int max_nodes = 10;     // N_max
   std::size_t size = 0;   // events in the batch
-  std::size_t capacity = 0;
+  std::size_t capacity = 0;  // events it has room for, a multiple of kTile; the stride of a node row
   std::vector<std::uint8_t> nodes;  // per event: 1..max_nodes
   // Feature `f` of node `j` of event `e` at [j * capacity + e].
   std::vector<float> fx, fy, ft;
 
   void reset(int n_max, std::size_t cap) {
     max_nodes = n_max;
-    capacity = cap;
+    capacity = (cap + kTile - 1) / kTile * kTile;
     size = 0;
-    nodes.assign(cap, 0);
-    fx.assign(cap * static_cast<std::size_t>(n_max), 0.f);
+    nodes.assign(capacity, 0);
+    fx.assign(capacity * static_cast<std::size_t>(n_max), 0.f);
     fy.assign(fx.size(), 0.f);
     ft.assign(fx.size(), 0.f);
   }
@@ -30,9 +40,9 @@ struct GraphBatch {
   // (0 for the event itself), in a volume of half-width L and depth T.
   void set_node(std::size_t e, int node, int dx, int dy, std::int64_t age_us, int L, std::int64_t T) {
     const std::size_t i = static_cast<std::size_t>(node) * capacity + e;
-    fx[i] = static_cast<float>(0.05 + 0.9 * static_cast<double>(dx + L) / (2.0 * L));
-    fy[i] = static_cast<float>(0.05 + 0.9 * static_cast<double>(dy + L) / (2.0 * L));
-    ft[i] = static_cast<float>(0.05 + 0.9 * static_cast<double>(T - age_us) / static_cast<double>(T));
+    fx[i] = offset_feature(dx, L);
+    fy[i] = offset_feature(dy, L);
+    ft[i] = age_feature(age_us, T, age_scale(T));
   }
   float& x(int node, std::size_t e) { return fx[static_cast<std::size_t>(node) * capacity + e]; }
   float& y(int node, std::size_t e) { return fy[static_cast<std::size_t>(node) * capacity + e]; }

@@ -3,74 +3,86 @@
 #include <algorithm>
 #include <limits>
 #include <stdexcept>
+#include <string>
 
 namespace evd {
 
-NeighbourhoodIndex::NeighbourhoodIndex(const Geometry& geometry, const Window& window)
-    : geometry_(geometry), window_(window), ring_(window.N_max - 1) {
-  if (!geometry.known()) throw std::invalid_argument("index needs a geometry");
-  if (window.N_max < 1 || window.N_max > 64 || window.L < 1 || window.L > 7 || window.T_us < 1) throw std::invalid_argument("bad window");
-  const std::size_t pixels = static_cast<std::size_t>(geometry.width) * static_cast<std::size_t>(geometry.height);
-  t_.assign(pixels * static_cast<std::size_t>(std::max(ring_, 1)), std::numeric_limits<std::int64_t>::min());
-  seq_.assign(t_.size(), 0);
-  newest_.assign(pixels, std::numeric_limits<std::int64_t>::min());
+namespace {
+constexpr std::int64_t kEmpty = std::numeric_limits<std::int64_t>::min();
+constexpr std::int32_t kEmptyOffset = std::numeric_limits<std::int32_t>::min();  // older than any window
+constexpr std::int64_t kRebaseAfter = std::int64_t{1} << 30;  // offsets stay within +-2^30
+constexpr std::int64_t kMaxDepth = std::int64_t{1} << 29;     // T (9 minutes) must fit below that
 }
 
-void NeighbourhoodIndex::insert(const Event& e, std::uint64_t seq) {
+NeighbourhoodIndex::NeighbourhoodIndex(const Geometry& geometry, const Window& window, std::vector<bool> answered_columns)
+    : geometry_(geometry), window_(window), ring_(window.N_max - 1), last_t_(kEmpty) {
+  if (!geometry.known()) throw std::invalid_argument("index needs a geometry");
+  if (window.N_max < 1 || window.N_max > 64 || window.L < 1 || window.L > 7 || window.T_us < 1 || window.T_us > kMaxDepth) throw std::invalid_argument("bad window");
+  if (!answered_columns.empty() && answered_columns.size() != static_cast<std::size_t>(geometry.width))
+    throw std::invalid_argument("answered columns: " + std::to_string(answered_columns.size()) + " for a sensor " + std::to_string(geometry.width) + " wide");
+  column_.assign(static_cast<std::size_t>(geometry.width), -1);
+  for (std::size_t x = 0; x < column_.size(); ++x)
+    if (answered_columns.empty() || answered_columns[x]) column_[x] = answered_width_++;
+  const std::size_t pixels = static_cast<std::size_t>(answered_width_) * static_cast<std::size_t>(geometry.height);
+  rings_.assign(pixels * static_cast<std::size_t>(ring_), Entry{kEmptyOffset, 0, 0});
+  head_.assign(pixels, 0);
+}
+
+std::size_t NeighbourhoodIndex::slot_of(int x, int y) const {
+  return static_cast<std::size_t>(y) * static_cast<std::size_t>(answered_width_) + static_cast<std::size_t>(column_[static_cast<std::size_t>(x)]);
+}
+
+void NeighbourhoodIndex::rebase(std::int64_t t) {
+  const std::int64_t shift = t - base_;
+  for (Entry& entry : rings_) {
+    if (entry.t == kEmptyOffset) continue;
+    const std::int64_t moved = entry.t - shift;
+    // Anything this far back is older than any window (T <= 2^29): forget it.
+    entry.t = moved < -kRebaseAfter ? kEmptyOffset : static_cast<std::int32_t>(moved);
+  }
+  base_ = t;
+}
+
+void NeighbourhoodIndex::insert(const Event& e) {
+  // Stream order with non-decreasing time makes "newest first" the same as "latest in the
+  // stream first", which is what a ring written at its head gives.
+  if (e.t < last_t_) throw std::invalid_argument("index insert: time " + std::to_string(e.t) + " before " + std::to_string(last_t_));
+  last_t_ = e.t;
   if (ring_ == 0) return;
-  const std::size_t pixel = static_cast<std::size_t>(e.y) * static_cast<std::size_t>(geometry_.width) + static_cast<std::size_t>(e.x);
-  const std::size_t base = pixel * static_cast<std::size_t>(ring_);
-  // Newest first: shift the pixel's entries down by one (the oldest falls off) and write in front.
-  const auto keep = static_cast<std::size_t>(ring_ - 1);
-  std::copy_backward(t_.begin() + static_cast<long>(base), t_.begin() + static_cast<long>(base + keep), t_.begin() + static_cast<long>(base + keep + 1));
-  std::copy_backward(seq_.begin() + static_cast<long>(base), seq_.begin() + static_cast<long>(base + keep), seq_.begin() + static_cast<long>(base + keep + 1));
-  t_[base] = e.t;
-  seq_[base] = seq;
-  newest_[pixel] = e.t;
+  if (!started_ || e.t - base_ > kRebaseAfter) {
+    if (started_) rebase(e.t);
+    base_ = e.t;
+    started_ = true;
+  }
+  const int L = window_.L;
+  int columns[15], n_columns = 0;
+  for (int x = std::max(0, e.x - L), x1 = std::min(geometry_.width - 1, e.x + L); x <= x1; ++x)
+    if (column_[static_cast<std::size_t>(x)] >= 0) columns[n_columns++] = x;
+  if (n_columns == 0) return;
+  const auto ring = static_cast<std::uint8_t>(ring_);
+  const Entry entry{static_cast<std::int32_t>(e.t - base_), e.x, e.y};
+  for (int y = std::max(0, e.y - L), y1 = std::min(geometry_.height - 1, e.y + L); y <= y1; ++y)
+    for (int c = 0; c < n_columns; ++c) {
+      const std::size_t pixel = slot_of(columns[c], y);
+      std::uint8_t& head = head_[pixel];
+      head = head == 0 ? static_cast<std::uint8_t>(ring - 1) : static_cast<std::uint8_t>(head - 1);
+      rings_[pixel * ring + head] = entry;
+    }
 }
 
 void NeighbourhoodIndex::query(const Event& e, std::vector<Neighbour>& out) const {
   out.clear();
-  if (ring_ == 0) return;
-  const int L = window_.L;
-  const std::int64_t oldest = e.t - window_.T_us;
-  const int x0 = std::max(0, e.x - L), x1 = std::min(geometry_.width - 1, e.x + L);
-  const int y0 = std::max(0, e.y - L), y1 = std::min(geometry_.height - 1, e.y + L);
-  // Each pixel's entries are newest first, so the latest N_max - 1 of the volume are a merge of
-  // the pixels' heads: take the latest head (a max over a small dense array, which vectorises),
-  // advance that pixel, repeat. Stream positions are read only when heads tie in time.
-  // (A binary heap of the heads measured slower here: its branches mispredict.)
-  constexpr std::size_t kMaxPixels = 15 * 15;
-  alignas(64) std::int64_t head[kMaxPixels];
-  std::size_t slot[kMaxPixels], end[kMaxPixels];
-  std::int16_t dx[kMaxPixels], dy[kMaxPixels];
-  std::size_t live = 0;
-  for (int y = y0; y <= y1; ++y) {
-    const std::size_t row = static_cast<std::size_t>(y) * static_cast<std::size_t>(geometry_.width);
-    for (int x = x0; x <= x1; ++x) {
-      const std::size_t pixel = row + static_cast<std::size_t>(x);
-      if (newest_[pixel] < oldest) continue;
-      const std::size_t base = pixel * static_cast<std::size_t>(ring_);
-      head[live] = t_[base];
-      slot[live] = base;
-      end[live] = base + static_cast<std::size_t>(ring_);
-      dx[live] = static_cast<std::int16_t>(x - e.x);
-      dy[live] = static_cast<std::int16_t>(y - e.y);
-      ++live;
-    }
-  }
-  constexpr std::int64_t kDone = std::numeric_limits<std::int64_t>::min();
-  for (int n = 0; n < ring_ && live > 0; ++n) {
-    std::int64_t latest = kDone;
-    for (std::size_t c = 0; c < live; ++c) latest = std::max(latest, head[c]);
-    if (latest < oldest) break;
-    std::size_t best = live;
-    for (std::size_t c = 0; c < live; ++c) {
-      if (head[c] != latest) continue;
-      if (best == live || seq_[slot[c]] > seq_[slot[best]]) best = c;
-    }
-    out.push_back({latest, seq_[slot[best]], dx[best], dy[best]});
-    head[best] = ++slot[best] < end[best] ? t_[slot[best]] : kDone;
+  if (column_[static_cast<std::size_t>(e.x)] < 0) throw std::invalid_argument("index query at column " + std::to_string(e.x) + ", which this index does not answer");
+  if (ring_ == 0 || !started_) return;
+  const std::int64_t oldest = e.t - window_.T_us - base_;  // as an offset; may exceed 32 bits
+  const std::size_t pixel = slot_of(e.x, e.y);
+  const Entry* ring = &rings_[pixel * static_cast<std::size_t>(ring_)];
+  int k = head_[pixel];
+  for (int n = 0; n < ring_; ++n) {
+    const Entry& n_entry = ring[k];
+    if (n_entry.t < oldest) break;  // older ones follow, and empty entries are older than all
+    out.push_back({base_ + n_entry.t, static_cast<std::int16_t>(n_entry.x - e.x), static_cast<std::int16_t>(n_entry.y - e.y)});
+    if (++k == ring_) k = 0;
   }
 }
 

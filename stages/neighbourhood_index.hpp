@@ -1,11 +1,12 @@
-// The spatiotemporal index of one shard: per pixel, a ring of its most recent events (time and
-// stream position), enough to answer "the latest N_max - 1 earlier events within L pixels and T
-// microseconds" exactly as a scan of the whole stream would (SYSTEM.md, The model: local volume).
+// The spatiotemporal index of one shard: "the latest N_max - 1 earlier events within L pixels
+// and T microseconds" of an event, exactly as a scan of the whole stream would give them
+// (SYSTEM.md, The model: local volume).
 //
-// Promises: query() returns the neighbours latest first, ties in time broken by later stream
-// position first, and only events inserted before the query; insert() must be called in stream
-// order. A shard inserts every event it may be asked about: its own and those within L of its
-// columns (halo copies).
+// Promises: query() returns the neighbours latest first (equal times: later in the stream
+// first), and only events inserted before the query. insert() must be called in stream order
+// with times that never decrease (the pipeline clamps them); it throws std::invalid_argument
+// otherwise. An index answers queries at the pixels of the columns it is given (all by default)
+// and must be given every event within L of those columns.
 #pragma once
 
 #include <cstdint>
@@ -23,29 +24,43 @@ struct Window {
 
 struct Neighbour {
   std::int64_t t;
-  std::uint64_t seq;  // stream position
   std::int16_t dx, dy;
 };
 
 class NeighbourhoodIndex {
  public:
-  NeighbourhoodIndex(const Geometry& geometry, const Window& window);
+  // `answered_columns[x]` says whether queries may come from column x; empty means all columns.
+  NeighbourhoodIndex(const Geometry& geometry, const Window& window, std::vector<bool> answered_columns = {});
 
-  void insert(const Event& e, std::uint64_t seq);
+  void insert(const Event& e);
   // Appends to `out` (cleared first) the latest N_max - 1 neighbours of `e`, latest first.
   void query(const Event& e, std::vector<Neighbour>& out) const;
 
  private:
+  // Times are kept as 32-bit offsets from base_, which moves forward (rebase()) before they
+  // could overflow: 8-byte entries halve the memory a ring takes, and the rings are what the
+  // cache holds.
+  struct Entry {
+    std::int32_t t;
+    std::int16_t x, y;
+  };
+  std::size_t slot_of(int x, int y) const;
+  void rebase(std::int64_t t);
+
   Geometry geometry_;
   Window window_;
-  int ring_;  // N_max - 1 entries per pixel, newest first
-  // [pixel][ring_], newest first; empty entries hold a time older than any window reaches, so
-  // that a query needs no per-pixel count.
-  std::vector<std::int64_t> t_;
-  std::vector<std::uint64_t> seq_;  // read only to break ties in time
-  // Each pixel's newest time again, densely: a query scans these 25 (in a few cache lines that
-  // stay in L2) and touches a pixel's ring only when it has something inside the window.
-  std::vector<std::int64_t> newest_;
+  int ring_;  // N_max - 1
+  // Every answered pixel keeps its own answer: a ring of the latest ring_ events within L of it,
+  // newest at head_. An insert writes into the rings of the (up to (2L+1)^2) answered pixels
+  // around it and a query only reads one ring, in order. Writing 25 entries costs less than
+  // merging the rings of 25 pixels at query time, and shards split the writes between them.
+  std::vector<int> column_;  // sensor column -> answered column, or -1
+  int answered_width_ = 0;
+  std::vector<Entry> rings_;
+  std::vector<std::uint8_t> head_;
+  std::int64_t last_t_;
+  std::int64_t base_ = 0;
+  bool started_ = false;
 };
 
 }  // namespace evd

@@ -2,9 +2,11 @@
 // vertical tiles of `tile_width` columns, tile i owned by shard i % shard_count. A shard sees
 // every chunk in stream order; for each event it owns it queries its index and builds the
 // event's graph; it inserts every event it owns or that lies within L columns of a tile it owns
-// (the halo copies), so that it answers its own queries alone.
+// (the halo copies), so that it answers its own queries alone. Its index keeps state only for
+// the columns it owns.
 #pragma once
 
+#include "stages/graph_builder.hpp"
 #include "stages/neighbourhood_index.hpp"
 #include "stages/work_chunk.hpp"
 
@@ -23,14 +25,14 @@ class ShardStage {
   ShardBatchesPtr process(const WorkChunkPtr& chunk);
 
  private:
-  bool relevant(int x) const;  // owned, or within L of an owned tile
-
   Geometry geometry_;
   Window window_;
   ShardLayout layout_;
   int shard_;
   std::size_t batch_size_;
+  std::vector<std::uint8_t> owned_, relevant_;  // per column: owned; owned or within L of owned
   NeighbourhoodIndex index_;
+  GraphBuilder builder_;
   std::vector<Neighbour> scratch_;
 };
 

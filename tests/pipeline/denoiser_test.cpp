@@ -21,7 +21,7 @@ std::vector<float> reference_scores(const GnnTransformer& model, const std::vect
   for (std::size_t i = 0; i < events.size(); ++i) {
     GraphBatch b;
     b.reset(w.N_max, 1);
-    append_graph(b, events[i], test::brute_force_neighbours(events, i, w), w);
+    GraphBuilder(w).append(b, events[i], test::brute_force_neighbours(events, i, w));
     model.score(b, &out[i]);
   }
   return out;

@@ -12,15 +12,18 @@
 namespace evd::test {
 
 inline std::vector<Neighbour> brute_force_neighbours(const std::vector<Event>& events, std::size_t i, const Window& w) {
-  std::vector<Neighbour> all;
+  std::vector<std::size_t> inside;
   const Event& e = events[i];
   for (std::size_t j = 0; j < i; ++j) {
     const Event& n = events[j];
-    if (std::abs(n.x - e.x) <= w.L && std::abs(n.y - e.y) <= w.L && n.t >= e.t - w.T_us)
-      all.push_back({n.t, j, static_cast<std::int16_t>(n.x - e.x), static_cast<std::int16_t>(n.y - e.y)});
+    if (std::abs(n.x - e.x) <= w.L && std::abs(n.y - e.y) <= w.L && n.t >= e.t - w.T_us) inside.push_back(j);
   }
-  std::sort(all.begin(), all.end(), [](const Neighbour& a, const Neighbour& b) { return a.t != b.t ? a.t > b.t : a.seq > b.seq; });
-  if (all.size() > static_cast<std::size_t>(w.N_max - 1)) all.resize(static_cast<std::size_t>(w.N_max - 1));
+  // Latest first; equal times: later in the stream first.
+  std::sort(inside.begin(), inside.end(), [&](std::size_t a, std::size_t b) { return events[a].t != events[b].t ? events[a].t > events[b].t : a > b; });
+  if (inside.size() > static_cast<std::size_t>(w.N_max - 1)) inside.resize(static_cast<std::size_t>(w.N_max - 1));
+  std::vector<Neighbour> all;
+  for (const std::size_t j : inside)
+    all.push_back({events[j].t, static_cast<std::int16_t>(events[j].x - e.x), static_cast<std::int16_t>(events[j].y - e.y)});
   return all;
 }
 

@@ -9,7 +9,7 @@
 namespace evd {
 namespace {
 
-bool same(const Neighbour& a, const Neighbour& b) { return a.t == b.t && a.seq == b.seq && a.dx == b.dx && a.dy == b.dy; }
+bool same(const Neighbour& a, const Neighbour& b) { return a.t == b.t && a.dx == b.dx && a.dy == b.dy; }
 
 TEST(NeighbourhoodIndex, SingleIndexEqualsBruteForce) {
   const Geometry g{40, 30};
@@ -22,9 +22,44 @@ TEST(NeighbourhoodIndex, SingleIndexEqualsBruteForce) {
       const auto want = test::brute_force_neighbours(events, i, w);
       ASSERT_EQ(got.size(), want.size()) << "event " << i;
       for (std::size_t j = 0; j < got.size(); ++j) ASSERT_TRUE(same(got[j], want[j])) << "event " << i << " neighbour " << j;
-      index.insert(events[i], i);
+      index.insert(events[i]);
     }
   }
+}
+
+// The index keeps times as 32-bit offsets and moves their base every 2^30 us: streams that jump
+// by about that much, with the deepest window allowed, must still match.
+TEST(NeighbourhoodIndex, LongStreamsWithTimeJumpsEqualBruteForce) {
+  const Geometry g{12, 10};
+  auto events = test::crowded_stream(g, 3000, 5);
+  std::int64_t offset = 0;
+  for (std::size_t i = 0; i < events.size(); ++i) {
+    if (i % 300 == 299) offset += (std::int64_t{1} << 29) + static_cast<std::int64_t>(i % 7) * 1000;
+    events[i].t += offset;
+  }
+  for (const Window w : {Window{2, 5000, 10}, Window{2, std::int64_t{1} << 29, 10}}) {
+    NeighbourhoodIndex index(g, w);
+    std::vector<Neighbour> got;
+    for (std::size_t i = 0; i < events.size(); ++i) {
+      index.query(events[i], got);
+      const auto want = test::brute_force_neighbours(events, i, w);
+      ASSERT_EQ(got.size(), want.size()) << "T " << w.T_us << ", event " << i;
+      for (std::size_t j = 0; j < got.size(); ++j) ASSERT_TRUE(same(got[j], want[j])) << "event " << i << " neighbour " << j;
+      index.insert(events[i]);
+    }
+  }
+}
+
+TEST(NeighbourhoodIndex, RefusesTimeGoingBackAndQueriesOutsideItsColumns) {
+  const Geometry g{8, 4};
+  NeighbourhoodIndex index(g, Window{}, {true, true, true, true, false, false, false, false});
+  index.insert(Event{100, 5, 1, 1});  // within L of column 3: kept for it
+  std::vector<Neighbour> got;
+  index.query(Event{120, 3, 1, 0}, got);
+  ASSERT_EQ(got.size(), 1u);
+  EXPECT_EQ(got[0].dx, 2);
+  EXPECT_THROW(index.insert(Event{99, 1, 1, 0}), std::invalid_argument);
+  EXPECT_THROW(index.query(Event{130, 4, 1, 0}, got), std::invalid_argument);
 }
 
 // Rebuilds each event's neighbour list from the graphs the shards built (features are exact
