@@ -1,17 +1,12 @@
 #include "model/gnn_transformer.hpp"
 
+#include <array>
 #include <cmath>
+#include <stdexcept>
 #include <random>
 
 namespace evd {
 namespace {
-
-using Rows = Eigen::Array<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-using RowVec = Eigen::Array<float, 1, Eigen::Dynamic>;
-
-// Transcendental functions take different code paths in SIMD lanes and in a scalar tail; padding
-// every batch to a whole number of lanes keeps an event's score independent of its position.
-constexpr std::size_t kLanePadding = 16;
 
 std::string prefix_of(int i, const char* stack) { return std::string("transformer.") + stack + ".layers." + std::to_string(i) + "."; }
 
@@ -42,29 +37,6 @@ int parse_int(const std::map<std::string, std::string>& meta, const std::string&
     throw ModelError(origin + ": metadata '" + key + "' = '" + it->second + "' is not an integer");
   }
 }
-
-// y = W x + b over all columns, row by row so that each row is one vector operation over the batch.
-void affine(const Eigen::MatrixXf& w, const Eigen::VectorXf& b, const Rows& x, Rows& y) {
-  y.resize(w.rows(), x.cols());
-  for (Eigen::Index i = 0; i < w.rows(); ++i) {
-    y.row(i).setConstant(b[i]);
-    for (Eigen::Index j = 0; j < w.cols(); ++j) y.row(i) += w(i, j) * x.row(j);
-  }
-}
-
-// LayerNorm over the k features of each column (eps 1e-5, biased variance, as PyTorch).
-void layer_norm(const Eigen::VectorXf& gamma, const Eigen::VectorXf& beta, Rows& x, RowVec& scratch) {
-  scratch = x.colwise().mean();
-  x.rowwise() -= scratch;
-  scratch = (x.square().colwise().mean() + 1e-5f).rsqrt();
-  x.rowwise() *= scratch;
-  for (Eigen::Index i = 0; i < x.rows(); ++i) x.row(i) = x.row(i) * gamma[i] + beta[i];
-}
-
-struct Workspace {
-  Rows q, z, h, src, tgt, mem, a, f, logits;
-  RowVec scratch, n, inv_sqrt_n, mean_x, mean_y, mean_t, dx, dy, dt;
-};
 
 }  // namespace
 
@@ -220,107 +192,155 @@ GnnTransformer GnnTransformer::random(const ModelSpec& spec, std::uint64_t seed)
 
 void GnnTransformer::save(const std::string& path) const { write_safetensors(path, tensors_); }
 
+// The forward pass runs on tiles of GraphBatch::kTile events: one fixed-size Eigen array per
+// feature, so a whole tile's activations stay in vector registers from the node features to the
+// logits, and every lane runs the same instructions (no scalar tail): an event's score does not
+// depend on its neighbours in the batch. The number of quantities is a template parameter so
+// that the small matrix products unroll completely.
+namespace {
+
+using Lane = Eigen::Array<float, GraphBatch::kTile, 1>;
+template <int K>
+using Tile = std::array<Lane, K>;
+
+template <int In, int Out, typename W, typename B>
+void affine(const W& w, const B& b, const Tile<In>& x, Tile<Out>& y) {
+  for (int i = 0; i < Out; ++i) {
+    Lane acc = Lane::Constant(b[i]);
+    for (int j = 0; j < In; ++j) acc += w(i, j) * x[static_cast<std::size_t>(j)];
+    y[static_cast<std::size_t>(i)] = acc;
+  }
+}
+
+// LayerNorm over the K features of each event (eps 1e-5, biased variance, as PyTorch).
+template <int K, typename G>
+void layer_norm(const G& gamma, const G& beta, Tile<K>& x) {
+  Lane mean = x[0];
+  for (int j = 1; j < K; ++j) mean += x[static_cast<std::size_t>(j)];
+  mean /= static_cast<float>(K);
+  Lane var = Lane::Zero();
+  for (auto& v : x) {
+    v -= mean;
+    var += v.square();
+  }
+  const Lane inv = (var / static_cast<float>(K) + 1e-5f).rsqrt();
+  for (int j = 0; j < K; ++j) x[static_cast<std::size_t>(j)] = x[static_cast<std::size_t>(j)] * inv * gamma[j] + beta[j];
+}
+
+Lane sigmoid(const Lane& z) { return 1.f / (1.f + (-z).exp()); }
+
+}  // namespace
+
+template <int K>
+void GnnTransformer::score_tiles(const GraphBatch& batch, float* p_real, Trace* trace) const {
+  const std::size_t stride = batch.capacity;
+  const int n_max = batch.max_nodes;
+  const auto load = [&](const std::vector<float>& f, int node, std::size_t first) {
+    return Lane(Eigen::Map<const Lane>(f.data() + static_cast<std::size_t>(node) * stride + first));
+  };
+  for (std::size_t first = 0; first < batch.size; first += GraphBatch::kTile) {
+    // Node counts; padding lanes count one node, so that nothing divides by zero.
+    Lane n;
+    for (std::size_t e = 0; e < GraphBatch::kTile; ++e) n[static_cast<Eigen::Index>(e)] = std::max<float>(1.f, batch.nodes[first + e]);
+    const Lane inv_sqrt_n = n.rsqrt();
+    const Lane x0 = load(batch.fx, 0, first), y0 = load(batch.fy, 0, first), t0 = load(batch.ft, 0, first);
+    Lane spread_x, spread_y, spread_t;  // |node 0 - mean| / sqrt(N), the 6Q/7Q quantities
+    if constexpr (K >= 6) {
+      Lane mx = Lane::Zero(), my = Lane::Zero(), mt = Lane::Zero();
+      for (int j = 0; j < n_max; ++j) {
+        const Lane mask = (n > static_cast<float>(j)).template cast<float>();
+        mx += mask * load(batch.fx, j, first);
+        my += mask * load(batch.fy, j, first);
+        mt += mask * load(batch.ft, j, first);
+      }
+      spread_x = (x0 - mx / n).abs() * inv_sqrt_n;
+      spread_y = (y0 - my / n).abs() * inv_sqrt_n;
+      spread_t = (t0 - mt / n).abs() * inv_sqrt_n;
+    }
+    // EventConv: h = (1/N_max) sum over the graph's nodes of sigmoid(A q_j + a).
+    Tile<K> h;
+    h.fill(Lane::Zero());
+    Tile<K> q, z;
+    for (int j = 0; j < n_max; ++j) {
+      const Lane mask = (n > static_cast<float>(j)).template cast<float>();
+      if (j > 0 && (mask == 0.f).all()) break;  // adding the masked zeros would change nothing
+      const Lane dx = load(batch.fx, j, first) - x0, dy = load(batch.fy, j, first) - y0, dt = load(batch.ft, j, first) - t0;
+      q[0] = dx;
+      q[1] = dy;
+      q[2] = dt;
+      if constexpr (K == 4) q[3] = (dx.square() + dy.square() + dt.square()).sqrt();
+      if constexpr (K >= 6) {
+        q[3] = spread_x;
+        q[4] = spread_y;
+        q[5] = spread_t;
+      }
+      if constexpr (K == 7) q[6] = (dx.square() + dy.square() + dt.square()).sqrt();
+      affine<K, K>(eventconv_.w, eventconv_.b, q, z);
+      for (int i = 0; i < K; ++i) h[static_cast<std::size_t>(i)] += mask * sigmoid(z[static_cast<std::size_t>(i)]);
+    }
+    for (auto& v : h) v /= static_cast<float>(spec_.N_max);
+    const std::size_t valid = std::min(GraphBatch::kTile, batch.size - first);
+    if (trace)
+      for (std::size_t e = 0; e < valid; ++e)
+        for (int i = 0; i < K; ++i) trace->h[(first + e) * K + static_cast<std::size_t>(i)] = h[static_cast<std::size_t>(i)][static_cast<Eigen::Index>(e)];
+
+    // The two sub-blocks of every nn.Transformer layer (norm_first = False):
+    // x = norm(x + f(input)), and x = norm(x + linear2(relu(linear1(x)))).
+    Tile<K> a;
+    const auto add_and_norm = [&](const Affine& f, const Tile<K>& input, const Norm& nm, Tile<K>& x) {
+      affine<K, K>(f.w, f.b, input, a);
+      for (int i = 0; i < K; ++i) x[static_cast<std::size_t>(i)] += a[static_cast<std::size_t>(i)];
+      layer_norm<K>(nm.gamma, nm.beta, x);
+    };
+    const auto feed_forward = [&](const Affine& ff1, const Affine& ff2, const Norm& nm, Tile<K>& x) {
+      Tile<2 * K> wide;
+      affine<K, 2 * K>(ff1.w, ff1.b, x, wide);
+      for (auto& v : wide) v = v.max(0.f);
+      affine<2 * K, K>(ff2.w, ff2.b, wide, a);
+      for (int i = 0; i < K; ++i) x[static_cast<std::size_t>(i)] += a[static_cast<std::size_t>(i)];
+      layer_norm<K>(nm.gamma, nm.beta, x);
+    };
+    Tile<K> out = h;
+    if (spec_.layers > 0) {
+      Tile<K> memory = h;
+      for (const auto& layer : encoder_) {
+        add_and_norm(layer.attention, memory, layer.norm1, memory);
+        feed_forward(layer.ff1, layer.ff2, layer.norm2, memory);
+      }
+      layer_norm<K>(encoder_norm_.gamma, encoder_norm_.beta, memory);
+      affine<K, K>(target_.w, target_.b, h, out);
+      for (const auto& layer : decoder_) {
+        add_and_norm(layer.self_attention, out, layer.norm1, out);
+        add_and_norm(layer.cross_attention, memory, layer.norm2, out);
+        feed_forward(layer.ff1, layer.ff2, layer.norm3, out);
+      }
+      layer_norm<K>(decoder_norm_.gamma, decoder_norm_.beta, out);
+    }
+    Tile<2> logits;
+    affine<K, 2>(classifier_.w, classifier_.b, out, logits);
+    if (trace)
+      for (std::size_t e = 0; e < valid; ++e)
+        for (std::size_t i = 0; i < 2; ++i) trace->logits[2 * (first + e) + i] = logits[i][static_cast<Eigen::Index>(e)];
+    // softmax(logits)[1] = 1 / (1 + exp(l0 - l1))
+    const Lane p = 1.f / (1.f + (logits[0] - logits[1]).exp());
+    for (std::size_t e = 0; e < valid; ++e) p_real[first + e] = p[static_cast<Eigen::Index>(e)];
+  }
+}
+
 void GnnTransformer::score(const GraphBatch& batch, float* p_real, Trace* trace) const {
   if (batch.size == 0) return;
-  thread_local Workspace w;
-  const std::size_t n_events = batch.size;
-  const auto cols = static_cast<Eigen::Index>((n_events + kLanePadding - 1) / kLanePadding * kLanePadding);
-  const int k = spec_.quantities;
-  const int n_max = batch.max_nodes;
-  const auto column = [&](const std::vector<float>& f, int node) {
-    RowVec v = RowVec::Zero(cols);
-    v.head(static_cast<Eigen::Index>(n_events)) =
-        Eigen::Map<const RowVec>(f.data() + static_cast<std::size_t>(node) * batch.capacity, static_cast<Eigen::Index>(n_events));
-    return v;
-  };
-  // Node counts (padding columns count one node, so nothing divides by zero).
-  w.n = RowVec::Ones(cols);
-  for (std::size_t e = 0; e < n_events; ++e) w.n[static_cast<Eigen::Index>(e)] = batch.nodes[e];
-  w.inv_sqrt_n = w.n.rsqrt();
-  const RowVec x0 = column(batch.fx, 0), y0 = column(batch.fy, 0), t0 = column(batch.ft, 0);
-  if (k == 6 || k == 7) {
-    w.mean_x = RowVec::Zero(cols);
-    w.mean_y = RowVec::Zero(cols);
-    w.mean_t = RowVec::Zero(cols);
-    for (int j = 0; j < n_max; ++j) {
-      const RowVec mask = (w.n > static_cast<float>(j)).cast<float>();
-      w.mean_x += mask * column(batch.fx, j);
-      w.mean_y += mask * column(batch.fy, j);
-      w.mean_t += mask * column(batch.ft, j);
-    }
-    w.mean_x /= w.n;
-    w.mean_y /= w.n;
-    w.mean_t /= w.n;
-  }
-  // EventConv: h = (1/N_max) sum over the graph's nodes of sigmoid(A q_j + a).
-  w.h = Rows::Zero(k, cols);
-  w.q.resize(k, cols);
-  for (int j = 0; j < n_max; ++j) {
-    const RowVec mask = (w.n > static_cast<float>(j)).cast<float>();
-    if (j > 0 && (mask == 0.f).all()) break;
-    w.dx = column(batch.fx, j) - x0;
-    w.dy = column(batch.fy, j) - y0;
-    w.dt = column(batch.ft, j) - t0;
-    w.q.row(0) = w.dx;
-    w.q.row(1) = w.dy;
-    w.q.row(2) = w.dt;
-    if (k == 4) w.q.row(3) = (w.dx.square() + w.dy.square() + w.dt.square()).sqrt();
-    if (k >= 6) {
-      w.q.row(3) = (x0 - w.mean_x).abs() * w.inv_sqrt_n;
-      w.q.row(4) = (y0 - w.mean_y).abs() * w.inv_sqrt_n;
-      w.q.row(5) = (t0 - w.mean_t).abs() * w.inv_sqrt_n;
-    }
-    if (k == 7) w.q.row(6) = (w.dx.square() + w.dy.square() + w.dt.square()).sqrt();
-    affine(eventconv_.w, eventconv_.b, w.q, w.z);
-    w.z = 1.f / (1.f + (-w.z).exp());
-    for (int i = 0; i < k; ++i) w.h.row(i) += mask * w.z.row(i);
-  }
-  w.h /= static_cast<float>(spec_.N_max);
+  if (batch.capacity % GraphBatch::kTile != 0 || batch.max_nodes != spec_.N_max)
+    throw std::invalid_argument("score: a batch of " + std::to_string(batch.max_nodes) + " nodes per graph for a model of " + std::to_string(spec_.N_max));
   if (trace) {
-    trace->h.resize(n_events * static_cast<std::size_t>(k));
-    for (std::size_t e = 0; e < n_events; ++e)
-      for (int i = 0; i < k; ++i) trace->h[e * static_cast<std::size_t>(k) + static_cast<std::size_t>(i)] = w.h(i, static_cast<Eigen::Index>(e));
+    trace->h.resize(batch.size * static_cast<std::size_t>(spec_.quantities));
+    trace->logits.resize(2 * batch.size);
   }
-
-  // The two sub-blocks of every nn.Transformer layer (norm_first = False):
-  // x = norm(x + f(input)), and x = norm(x + linear2(relu(linear1(x)))).
-  const auto add_and_norm = [&](const Affine& f, const Rows& input, const Norm& n, Rows& x) {
-    affine(f.w, f.b, input, w.a);
-    x += w.a;
-    layer_norm(n.gamma, n.beta, x, w.scratch);
-  };
-  const auto feed_forward = [&](const Affine& ff1, const Affine& ff2, const Norm& n, Rows& x) {
-    affine(ff1.w, ff1.b, x, w.f);
-    w.f = w.f.max(0.f);
-    add_and_norm(ff2, w.f, n, x);
-  };
-  const Rows* out = &w.h;
-  if (spec_.layers > 0) {
-    w.src = w.h;
-    for (const auto& layer : encoder_) {
-      add_and_norm(layer.attention, w.src, layer.norm1, w.src);
-      feed_forward(layer.ff1, layer.ff2, layer.norm2, w.src);
-    }
-    layer_norm(encoder_norm_.gamma, encoder_norm_.beta, w.src, w.scratch);
-    w.mem.swap(w.src);
-    affine(target_.w, target_.b, w.h, w.tgt);
-    for (const auto& layer : decoder_) {
-      add_and_norm(layer.self_attention, w.tgt, layer.norm1, w.tgt);
-      add_and_norm(layer.cross_attention, w.mem, layer.norm2, w.tgt);
-      feed_forward(layer.ff1, layer.ff2, layer.norm3, w.tgt);
-    }
-    layer_norm(decoder_norm_.gamma, decoder_norm_.beta, w.tgt, w.scratch);
-    out = &w.tgt;
+  switch (spec_.quantities) {
+    case 3: return score_tiles<3>(batch, p_real, trace);
+    case 4: return score_tiles<4>(batch, p_real, trace);
+    case 6: return score_tiles<6>(batch, p_real, trace);
+    default: return score_tiles<7>(batch, p_real, trace);
   }
-  affine(classifier_.w, classifier_.b, *out, w.logits);
-  if (trace) {
-    trace->logits.resize(2 * n_events);
-    for (std::size_t e = 0; e < n_events; ++e)
-      for (int i = 0; i < 2; ++i) trace->logits[2 * e + static_cast<std::size_t>(i)] = w.logits(i, static_cast<Eigen::Index>(e));
-  }
-  // softmax(logits)[1] = 1 / (1 + exp(l0 - l1))
-  w.scratch = 1.f / (1.f + (w.logits.row(0) - w.logits.row(1)).exp());
-  for (std::size_t e = 0; e < n_events; ++e) p_real[e] = w.scratch[static_cast<Eigen::Index>(e)];
 }
 
 }  // namespace evd

@@ -66,6 +66,8 @@ class GnnTransformer {
     Norm norm1, norm2, norm3;
   };
   void build_from_tensors(const std::string& origin);
+  template <int K>
+  void score_tiles(const GraphBatch& batch, float* p_real, Trace* trace) const;
 
   ModelSpec spec_;
   TensorFile tensors_;
