@@ -18,11 +18,10 @@ ShardStage::ShardStage(const Geometry& geometry, const Window& window, ShardLayo
     : geometry_(geometry), window_(window), layout_(layout), shard_(shard), batch_size_(batch_size == 0 ? 1 : batch_size),
       index_(geometry, window, owned_columns(geometry, layout, shard)), builder_(window) {
   const auto owned = owned_columns(geometry, layout, shard);
-  owned_.assign(owned.begin(), owned.end());
-  relevant_.assign(owned_.size(), 0);
+  role_.assign(owned.size(), kNone);
   for (int x = 0; x < geometry.width; ++x)
     for (int n = std::max(0, x - window.L); n <= std::min(geometry.width - 1, x + window.L); ++n)
-      if (owned[static_cast<std::size_t>(n)]) relevant_[static_cast<std::size_t>(x)] = 1;
+      if (owned[static_cast<std::size_t>(n)]) role_[static_cast<std::size_t>(x)] = owned[static_cast<std::size_t>(x)] ? kOwner : kHalo;
 }
 
 ShardBatchesPtr ShardStage::process(const WorkChunkPtr& chunk) {
@@ -30,17 +29,31 @@ ShardBatchesPtr ShardStage::process(const WorkChunkPtr& chunk) {
   out->chunk = chunk;
   ShardBatches::Batch* batch = nullptr;
   const auto& events = chunk->events;
+  // First, without branches on where events fall (they mispredict half the time with two
+  // shards), the events this shard sees, marked when it owns them; then those alone.
+  constexpr std::uint32_t kOwned = 1u << 31;
+  selected_.resize(events.size());
+  std::size_t seen = 0, owned = 0;
   for (std::size_t i = 0; i < events.size(); ++i) {
+    const std::uint8_t role = chunk->decisions[i].valid ? role_[static_cast<std::size_t>(events[i].x)] : std::uint8_t{kNone};
+    selected_[seen] = static_cast<std::uint32_t>(i) | (role == kOwner ? kOwned : 0u);
+    seen += role != kNone;
+    owned += role == kOwner;
+  }
+  for (std::size_t k = 0; k < seen; ++k) {
+    const std::uint32_t i = selected_[k] & ~kOwned;
     const Event& e = events[i];
-    if (!chunk->decisions[i].valid || !relevant_[static_cast<std::size_t>(e.x)]) continue;
-    if (owned_[static_cast<std::size_t>(e.x)]) {
+    if (selected_[k] & kOwned) {
       if (!batch || batch->graphs.size == batch_size_) {
+        // Sized for this shard's share of the chunk: batch storage is zeroed, and with several
+        // shards most of a whole chunk's worth would be zeroed for nothing.
         batch = &out->batches.emplace_back();
-        batch->graphs.reset(window_.N_max, std::min(batch_size_, events.size() - i));
+        batch->graphs.reset(window_.N_max, std::min(batch_size_, owned));
+        owned -= std::min(batch_size_, owned);
       }
       index_.query(e, scratch_);
       builder_.append(batch->graphs, e, scratch_);
-      batch->index.push_back(static_cast<std::uint32_t>(i));
+      batch->index.push_back(i);
     }
     index_.insert(e);
   }

@@ -30,7 +30,9 @@ class ShardStage {
   ShardLayout layout_;
   int shard_;
   std::size_t batch_size_;
-  std::vector<std::uint8_t> owned_, relevant_;  // per column: owned; owned or within L of owned
+  enum : std::uint8_t { kNone, kHalo, kOwner };
+  std::vector<std::uint8_t> role_;  // per column: what this shard does with its events
+  std::vector<std::uint32_t> selected_;
   NeighbourhoodIndex index_;
   GraphBuilder builder_;
   std::vector<Neighbour> scratch_;
