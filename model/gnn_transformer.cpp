@@ -204,7 +204,7 @@ template <int K>
 using Tile = std::array<Lane, K>;
 
 template <int In, int Out, typename W, typename B>
-void affine(const W& w, const B& b, const Tile<In>& x, Tile<Out>& y) {
+EIGEN_STRONG_INLINE void affine(const W& w, const B& b, const Tile<In>& x, Tile<Out>& y) {
   for (int i = 0; i < Out; ++i) {
     Lane acc = Lane::Constant(b[i]);
     for (int j = 0; j < In; ++j) acc += w(i, j) * x[static_cast<std::size_t>(j)];
@@ -214,25 +214,27 @@ void affine(const W& w, const B& b, const Tile<In>& x, Tile<Out>& y) {
 
 // LayerNorm over the K features of each event (eps 1e-5, biased variance, as PyTorch).
 template <int K, typename G>
-void layer_norm(const G& gamma, const G& beta, Tile<K>& x) {
+EIGEN_STRONG_INLINE void layer_norm(const G& gamma, const G& beta, Tile<K>& x) {
+  constexpr float inv_k = 1.f / static_cast<float>(K);  // a multiply: divisions are slow
   Lane mean = x[0];
   for (int j = 1; j < K; ++j) mean += x[static_cast<std::size_t>(j)];
-  mean /= static_cast<float>(K);
+  mean *= inv_k;
   Lane var = Lane::Zero();
   for (auto& v : x) {
     v -= mean;
     var += v.square();
   }
-  const Lane inv = (var / static_cast<float>(K) + 1e-5f).rsqrt();
+  const Lane inv = (var * inv_k + 1e-5f).rsqrt();
   for (int j = 0; j < K; ++j) x[static_cast<std::size_t>(j)] = x[static_cast<std::size_t>(j)] * inv * gamma[j] + beta[j];
 }
 
-Lane sigmoid(const Lane& z) { return 1.f / (1.f + (-z).exp()); }
+EIGEN_STRONG_INLINE Lane sigmoid(const Lane& z) { return 1.f / (1.f + (-z).exp()); }
 
 }  // namespace
 
 template <int K>
-void GnnTransformer::score_tiles(const GraphBatch& batch, float* p_real, Trace* trace) const {
+// flatten: GCC leaves the layer helpers out of line otherwise, and their calls cost a third.
+__attribute__((flatten)) void GnnTransformer::score_tiles(const GraphBatch& batch, float* p_real, Trace* trace) const {
   const std::size_t stride = batch.capacity;
   const int n_max = batch.max_nodes;
   const auto load = [&](const std::vector<float>& f, int node, std::size_t first) {
@@ -278,7 +280,8 @@ void GnnTransformer::score_tiles(const GraphBatch& batch, float* p_real, Trace* 
       affine<K, K>(eventconv_.w, eventconv_.b, q, z);
       for (int i = 0; i < K; ++i) h[static_cast<std::size_t>(i)] += mask * sigmoid(z[static_cast<std::size_t>(i)]);
     }
-    for (auto& v : h) v /= static_cast<float>(spec_.N_max);
+    const float inv_n_max = 1.f / static_cast<float>(spec_.N_max);
+    for (auto& v : h) v *= inv_n_max;
     const std::size_t valid = std::min(GraphBatch::kTile, batch.size - first);
     if (trace)
       for (std::size_t e = 0; e < valid; ++e)
