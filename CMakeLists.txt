@@ -34,6 +34,11 @@ endif()
 if(EVD_SANITIZE)
   add_compile_options(-fsanitize=${EVD_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=${EVD_SANITIZE})
+  if(EVD_SANITIZE MATCHES "thread" AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    # moodycamel::ConcurrentQueue orders with atomic_thread_fence, which TSan does not model;
+    # GCC says so at every use. TSan may then report a race the fence prevents, never miss one.
+    add_compile_options(-Wno-tsan)
+  endif()
 endif()
 
 # Dependencies: Debian 12 packages only (scripts/install-deps.sh) ------------------------------

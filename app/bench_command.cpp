@@ -49,6 +49,7 @@ Runner add_bench_command(CLI::App& app) {
     std::uint64_t sequential_events = 1'000'000;
     std::vector<std::string> modes{"sequential", "batch"};
     std::vector<int> threads{1, 2};
+    int repeat = 3;
     ReaderFlags reader;
     DenoiserFlags denoiser;
   };
@@ -58,6 +59,7 @@ Runner add_bench_command(CLI::App& app) {
   cmd->add_option("--sequential-events", a->sequential_events, "events per sequential-mode run")->capture_default_str();
   cmd->add_option("--modes", a->modes, "modes to run")->capture_default_str();
   cmd->add_option("--thread-counts", a->threads, "thread counts to run")->capture_default_str();
+  cmd->add_option("--repeat", a->repeat, "rounds over all configurations; the median round is reported")->check(CLI::Range(1, 100))->capture_default_str();
   cmd->add_option("--json", a->json, "write the results here")->capture_default_str();
   a->reader.add_to(*cmd);
   a->denoiser.add_to(*cmd);
@@ -72,49 +74,91 @@ Runner add_bench_command(CLI::App& app) {
     std::printf("%s: %zu events, looped; model %dQ %d layers, L %d, T %lld us, N_max %d; batch %zu\n", a->in.c_str(),
                 recording.size(), model->spec().quantities, model->spec().layers, model->spec().L,
                 static_cast<long long>(model->spec().T_us), model->spec().N_max, a->denoiser.batch);
-    std::vector<Result> results;
-    for (const std::string& mode : a->modes)
-      for (int threads : a->threads) {
-        DenoiserFlags flags = a->denoiser;
-        flags.mode = mode;
-        flags.threads = threads;
-        // The program may set TBB's global limit for itself: `threads` workers plus this thread.
-        tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads) + 1);
-        Denoiser denoiser(model, flags.config(geometry));
-        denoiser.record_latency(true);
-        const std::uint64_t target = mode == "sequential" ? a->sequential_events : a->events;
-        std::vector<Event> slice;
-        std::uint64_t pushed = 0;
-        const auto start = std::chrono::steady_clock::now();
-        for (std::int64_t loop = 0; pushed < target; ++loop) {
-          for (std::size_t i = 0; i < recording.size() && pushed < target; i += 4096) {
-            const std::size_t n = static_cast<std::size_t>(std::min<std::uint64_t>({4096, recording.size() - i, target - pushed}));
-            slice.assign(recording.events.begin() + static_cast<long>(i), recording.events.begin() + static_cast<long>(i + n));
-            for (auto& e : slice) e.t += loop * period;
-            denoiser.push(slice);
-            pushed += n;
-          }
+    // One run of one configuration: the recording looped to the target, pushed in slices of
+    // 4096 while the decisions are pulled, as a user would.
+    const auto run = [&](const std::string& mode, int threads) {
+      DenoiserFlags flags = a->denoiser;
+      flags.mode = mode;
+      flags.threads = threads;
+      // The program may set TBB's global limit for itself: `threads` in all, this thread included.
+      tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads));
+      Denoiser denoiser(model, flags.config(geometry));
+      denoiser.record_latency(true);
+      const std::uint64_t target = mode == "sequential" ? a->sequential_events : a->events;
+      std::vector<Event> slice;
+      std::vector<Decision> drain;
+      std::uint64_t pushed = 0, decided = 0;
+      const auto start = std::chrono::steady_clock::now();
+      for (std::int64_t loop = 0; pushed < target; ++loop) {
+        for (std::size_t i = 0; i < recording.size() && pushed < target; i += 4096) {
+          const std::size_t n = static_cast<std::size_t>(std::min<std::uint64_t>({4096, recording.size() - i, target - pushed}));
+          slice.assign(recording.events.begin() + static_cast<long>(i), recording.events.begin() + static_cast<long>(i + n));
+          for (auto& e : slice) e.t += loop * period;
+          denoiser.push(slice);
+          decided += denoiser.pull(drain);
+          drain.clear();
+          pushed += n;
         }
-        denoiser.flush();
-        const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-        std::vector<std::int64_t> lat = denoiser.take_latencies();
-        std::vector<Decision> drain;
-        denoiser.pull(drain);
-        results.push_back({mode, threads, pushed, seconds, percentile(lat, 0.5), percentile(lat, 0.99), percentile(lat, 0.999),
-                           peak_rss_kib() / 1024});
-        const Result& r = results.back();
-        std::fprintf(stderr, "  %-10s %d thread(s): %.2f Mev/s\n", mode.c_str(), threads, static_cast<double>(r.events) / r.seconds / 1e6);
       }
-    std::printf("\n| mode | threads | events | Mev/s | ns/event | latency p50 (us) | p99 (us) | p99.9 (us) | peak RSS (MiB) |\n");
-    std::printf("|---|---|---|---|---|---|---|---|---|\n");
-    nlohmann::json out = nlohmann::json::array();
-    for (const auto& r : results) {
-      const double rate = static_cast<double>(r.events) / r.seconds;
-      std::printf("| %s | %d | %llu | %.2f | %.0f | %.1f | %.1f | %.1f | %ld |\n", r.mode.c_str(), r.threads,
-                  static_cast<unsigned long long>(r.events), rate / 1e6, 1e9 / rate, r.p50_us, r.p99_us, r.p999_us, r.peak_rss_mib);
-      out.push_back({{"mode", r.mode}, {"threads", r.threads}, {"events", r.events}, {"seconds", r.seconds}, {"events_per_s", rate},
-                     {"latency_p50_us", r.p50_us}, {"latency_p99_us", r.p99_us}, {"latency_p999_us", r.p999_us},
-                     {"peak_rss_mib", r.peak_rss_mib}});
+      denoiser.flush();
+      const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      std::vector<std::int64_t> lat = denoiser.take_latencies();
+      decided += denoiser.pull(drain);
+      if (decided != pushed) throw std::runtime_error("bench: " + std::to_string(pushed) + " events in, " + std::to_string(decided) + " decisions out");
+      return Result{mode, threads, pushed, seconds, percentile(lat, 0.5), percentile(lat, 0.99), percentile(lat, 0.999), peak_rss_kib() / 1024};
+    };
+    // Rounds run every configuration once, in turn, so that what the shared machine does to one
+    // round it does to all its configurations; ratios are taken within a round.
+    struct Config {
+      std::string mode;
+      int threads;
+      std::vector<Result> rounds;
+      std::vector<double> rates_in_order;  // events/s, round by round
+    };
+    std::vector<Config> configs;
+    for (const std::string& mode : a->modes)
+      for (int threads : a->threads) configs.push_back({mode, threads, {}, {}});
+    for (int round = 0; round < a->repeat; ++round)
+      for (auto& c : configs) {
+        c.rounds.push_back(run(c.mode, c.threads));
+        const Result& r = c.rounds.back();
+        c.rates_in_order.push_back(static_cast<double>(r.events) / r.seconds);
+        std::fprintf(stderr, "  round %d/%d  %-10s %d thread(s): %.2f Mev/s\n", round + 1, a->repeat, c.mode.c_str(), c.threads,
+                     static_cast<double>(r.events) / r.seconds / 1e6);
+      }
+    const auto rate_of = [](const Result& r) { return static_cast<double>(r.events) / r.seconds; };
+    const auto median = [](std::vector<double> v) {
+      std::sort(v.begin(), v.end());
+      return v.empty() ? 0.0 : v[v.size() / 2];
+    };
+    std::printf("\n| mode | threads | events | Mev/s (median of %d) | range | ns/event | latency p50 (us) | p99 (us) | p99.9 (us) | peak RSS (MiB) |\n", a->repeat);
+    std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
+    nlohmann::json out = {{"input", a->in}, {"rounds", a->repeat}, {"batch", a->denoiser.batch}, {"results", nlohmann::json::array()}};
+    for (auto& c : configs) {
+      // The median round by throughput stands for the configuration, latencies included.
+      std::sort(c.rounds.begin(), c.rounds.end(), [&](const Result& x, const Result& y) { return rate_of(x) < rate_of(y); });
+      const Result& r = c.rounds[c.rounds.size() / 2];
+      const double rate = rate_of(r);
+      std::printf("| %s | %d | %llu | %.2f | %.2f-%.2f | %.0f | %.1f | %.1f | %.1f | %ld |\n", r.mode.c_str(), r.threads,
+                  static_cast<unsigned long long>(r.events), rate / 1e6, rate_of(c.rounds.front()) / 1e6, rate_of(c.rounds.back()) / 1e6,
+                  1e9 / rate, r.p50_us, r.p99_us, r.p999_us, r.peak_rss_mib);
+      out["results"].push_back({{"mode", r.mode}, {"threads", r.threads}, {"events", r.events}, {"events_per_s", rate},
+                                {"events_per_s_each_round", c.rates_in_order}, {"latency_p50_us", r.p50_us}, {"latency_p99_us", r.p99_us},
+                                {"latency_p999_us", r.p999_us}, {"peak_rss_mib", r.peak_rss_mib}});
+    }
+    // Scaling: per round, each thread count against the first, then the median over rounds.
+    for (const std::string& mode : a->modes) {
+      const Config* base = nullptr;
+      for (const auto& c : configs)
+        if (c.mode == mode && (!base || c.threads < base->threads)) base = &c;
+      for (const auto& c : configs) {
+        if (c.mode != mode || &c == base) continue;
+        std::vector<double> ratios;
+        for (int i = 0; i < a->repeat; ++i) ratios.push_back(c.rates_in_order[static_cast<std::size_t>(i)] / base->rates_in_order[static_cast<std::size_t>(i)]);
+        const double m = median(ratios);
+        std::printf("%s: %d threads / %d thread(s) = %.2fx (median over rounds of the ratio within a round)\n", mode.c_str(), c.threads, base->threads, m);
+        out["scaling"].push_back({{"mode", mode}, {"threads", c.threads}, {"over_threads", base->threads}, {"ratio_median", m}, {"ratios", ratios}});
+      }
     }
     std::ofstream(a->json) << out.dump(2) << "\n";
     std::printf("\nresults written to %s (peak RSS is the process's high-water mark so far)\n", a->json.c_str());

@@ -15,6 +15,9 @@ struct DenoiserFlags {
   std::size_t batch = 256;
   int threads = 2;
   int shards = 0;
+  int tile_width = DenoiserConfig{}.tile_width;
+  std::size_t in_flight = DenoiserConfig{}.chunks_in_flight;
+  std::int64_t deadline_us = DenoiserConfig{}.deadline.count();
   float threshold = -1;
 
   void add_to(CLI::App& command, bool model_required = true);

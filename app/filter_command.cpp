@@ -59,8 +59,8 @@ Runner add_filter_command(CLI::App& app) {
   a->denoiser.add_to(*cmd);
   return [a]() {
     auto reader = open_reader(a->in, a->reader.options());
-    // The program may set TBB's global limit for itself: the workers plus this reading thread.
-    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(a->denoiser.threads) + 1);
+    // The program may set TBB's global limit for itself: `threads` in all, this reading thread included.
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(a->denoiser.threads));
     auto denoiser = a->denoiser.make(reader->geometry());
     WriterOptions wo;
     wo.geometry = reader->geometry();

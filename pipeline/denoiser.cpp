@@ -11,9 +11,11 @@
 #include <tbb/task_arena.h>
 
 #include <atomic>
-#include <condition_variable>
 #include <map>
+#include <condition_variable>
 #include <mutex>
+#include <stop_token>
+#include <thread>
 
 #include "stages/shard_stage.hpp"
 
@@ -32,7 +34,7 @@ struct Denoiser::Impl {
   // an arena for more workers than it leaves only draws a warning, so ask for what there is.
   static int available_workers(const DenoiserConfig& c) {
     const auto limit = static_cast<int>(tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism));
-    return std::min(std::max(1, c.threads), limit - 1);
+    return std::max(0, std::min(std::max(1, c.threads), limit) - 1);
   }
 
   std::shared_ptr<const GnnTransformer> model;
@@ -45,6 +47,7 @@ struct Denoiser::Impl {
 
   tbb::task_arena arena;
   std::unique_ptr<flow::graph> graph;
+
   std::unique_ptr<flow::broadcast_node<WorkChunkPtr>> entry;
   std::vector<std::unique_ptr<flow::sequencer_node<WorkChunkPtr>>> shard_order;
   std::vector<std::unique_ptr<flow::function_node<WorkChunkPtr, ShardBatchesPtr>>> shard_nodes;
@@ -57,6 +60,7 @@ struct Denoiser::Impl {
   std::map<std::uint64_t, int> parts_arrived;  // touched only by the serial collect node
 
   // Producer side (the caller's thread).
+  std::mutex producer;  // held by push(), flush() and the deadline watch
   WorkChunkPtr pending;
   std::chrono::steady_clock::time_point pending_since;
   std::uint64_t next_chunk = 0;
@@ -64,9 +68,7 @@ struct Denoiser::Impl {
   std::int64_t last_t = std::numeric_limits<std::int64_t>::min();
   std::uint64_t clamped = 0, invalid = 0;
 
-  std::mutex mutex;
-  std::condition_variable space;
-  std::size_t in_flight = 0;
+  std::atomic<std::size_t> in_flight{0};  // chunks inside the graph
 
   Callback callback;
   moodycamel::ConcurrentQueue<Decision> decisions;
@@ -79,11 +81,9 @@ struct Denoiser::Impl {
   std::vector<std::int64_t> latencies;
 
   Impl(std::shared_ptr<const GnnTransformer> m, DenoiserConfig c)
-      // Batch mode reserves no slot for the caller: `threads` workers run the graph while the
-      // caller's thread reads input and pushes it. Sequential mode runs each event through the
-      // graph on the caller's thread (plus threads - 1 workers), with no hand-off to wait for.
-      : model(std::move(m)), config(c), workers(available_workers(c)),
-        arena(std::max(1, c.threads), c.mode == Mode::sequential || workers < std::max(1, c.threads) ? 1 : 0) {
+      // `threads` counts the caller's thread: the arena keeps a slot for it and asks for
+      // threads - 1 workers. The caller pushes, and helps run the graph whenever it is full.
+      : model(std::move(m)), config(c), workers(available_workers(c)), arena(workers + 1, 1) {
     if (!config.geometry.known()) throw std::invalid_argument("Denoiser needs the sensor geometry");
     if (config.batch_size == 0) config.batch_size = 1;
     const ModelSpec& spec = model->spec();
@@ -95,6 +95,8 @@ struct Denoiser::Impl {
     for (int s = 0; s < shard_count; ++s)
       shards.push_back(std::make_unique<ShardStage>(config.geometry, window, layout, s, graph_batch));
     arena.execute([&] { build_graph(); });
+    if (config.mode == Mode::batch && config.batch_size > 1)
+      deadline_watch = std::jthread([this](std::stop_token stop) { watch_deadline(stop); });
   }
 
   void build_graph() {
@@ -151,36 +153,30 @@ struct Denoiser::Impl {
     if (callback) callback(c->events, c->decisions);
     else decisions.enqueue_bulk(deliver_token, c->decisions.begin(), c->decisions.size());
     delivered += c->decisions.size();
-    {
-      std::lock_guard lock(mutex);
-      --in_flight;
-    }
-    space.notify_all();
+    --in_flight;
   }
+
+  std::size_t limit() const { return std::max<std::size_t>(1, config.chunks_in_flight); }
 
   void submit() {
     if (!pending || pending->events.empty()) return;
     WorkChunkPtr c = std::move(pending);
     pending.reset();
     // Sequential mode runs each event through the graph on this thread, with nothing to hand
-    // off; so does a process whose TBB limit leaves no worker threads at all.
-    if (config.mode == Mode::sequential || workers <= 0) {
-      {
-        std::lock_guard lock(mutex);
-        ++in_flight;
-      }
+    // off; so does a denoiser with no worker threads.
+    if (config.mode == Mode::sequential || workers == 0) {
+      ++in_flight;
       arena.execute([&] {
         entry->try_put(c);
         graph->wait_for_all();
       });
       return;
     }
-    {
-      std::unique_lock lock(mutex);
-      space.wait(lock, [&] { return in_flight < std::max<std::size_t>(1, config.chunks_in_flight); });
-      ++in_flight;
-    }
-    // Enqueued rather than executed, so the caller never waits for a free arena slot; the
+    // A full graph: the caller's thread joins the workers until it has drained, rather than
+    // sleep (memory stays bounded, and no core idles while the caller waits).
+    if (in_flight >= limit()) arena.execute([&] { graph->wait_for_all(); });
+    ++in_flight;
+    // Enqueued rather than executed, so the caller goes back to its input at once; the
     // reservation keeps wait_for_all() from returning before the chunk is in the graph.
     graph->reserve_wait();
     arena.enqueue([this, c] {
@@ -190,8 +186,12 @@ struct Denoiser::Impl {
   }
 
   void push(std::span<const Event> events) {
+    std::lock_guard lock(producer);
     const std::size_t chunk_size = config.mode == Mode::sequential ? 1 : config.batch_size;
     const bool timing = recording;
+    // Events handed over together enter the pipeline together; those after a submit() (which
+    // may have waited for room) enter when it returns.
+    std::int64_t entered = timing ? now_ns() : 0;
     for (const Event& in : events) {
       if (!pending) {
         pending = std::make_shared<WorkChunk>();
@@ -214,17 +214,37 @@ struct Denoiser::Impl {
       }
       pending->events.push_back(e);
       pending->decisions.push_back(d);
-      if (timing) pending->enqueued_ns.push_back(now_ns());
+      if (timing) pending->enqueued_ns.push_back(entered);
       ++next_event;
-      if (pending->events.size() >= chunk_size) submit();
+      if (pending->events.size() >= chunk_size) {
+        submit();
+        if (timing) entered = now_ns();
+      }
     }
     if (pending && std::chrono::steady_clock::now() - pending_since >= config.deadline) submit();
   }
 
   void flush() {
-    submit();
+    {
+      std::lock_guard lock(producer);
+      submit();
+    }
     arena.execute([&] { graph->wait_for_all(); });
   }
+
+  // A source that goes quiet must not leave its partial batch waiting for the next push: this
+  // thread sends a batch whose oldest event has waited `deadline`. It only sleeps otherwise.
+  void watch_deadline(std::stop_token stop) {
+    std::mutex m;
+    std::condition_variable_any tick;
+    const auto period = std::max<std::chrono::microseconds>(config.deadline / 2, std::chrono::microseconds(100));
+    std::unique_lock sleep(m);
+    while (!tick.wait_for(sleep, stop, period, [&] { return stop.stop_requested(); })) {
+      std::lock_guard lock(producer);
+      if (pending && std::chrono::steady_clock::now() - pending_since >= config.deadline) submit();
+    }
+  }
+  std::jthread deadline_watch;  // last member: stopped and joined before the rest goes
 };
 
 Denoiser::Denoiser(std::shared_ptr<const GnnTransformer> model, DenoiserConfig config)

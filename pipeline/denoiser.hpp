@@ -2,16 +2,17 @@
 //
 //   source -> shards (sharded index + graph builder, serial each) -> inference (any thread) -> sink
 //
-// A oneTBB flow graph inside a task arena of `threads` (the library never touches global TBB
-// state). In batch mode events travel in chunks of `batch_size`; in sequential mode every event
-// is its own message through the whole graph. Decisions and scores are identical for any mode,
-// batch size, thread count, shard count and tile width. At most `chunks_in_flight` chunks are
-// inside the graph at once (one event in sequential mode): push() blocks beyond that, so memory
-// stays flat on endless streams.
+// A oneTBB flow graph inside a task arena of `threads` threads, the caller's own included (the
+// library never touches global TBB state). In batch mode events travel in chunks of
+// `batch_size`; in sequential mode every event is its own message through the whole graph, run
+// on the caller's thread. Decisions and scores are identical for any mode, batch size, thread
+// count, shard count and tile width. At most `chunks_in_flight` chunks are inside the graph at
+// once (one event in sequential mode): beyond that, push() runs graph work on the caller's
+// thread until the graph has drained, so memory stays flat on endless streams.
 //
-// The arena asks TBB for `threads` workers; TBB grants at most its global limit (by default the
-// core count minus one). A program that wants every core busy raises that limit itself with
-// tbb::global_control, as the evdenoise command does; the library never does.
+// The arena asks TBB for `threads - 1` workers; TBB grants at most its global limit minus one
+// (by default the core count minus one). A program that wants more threads than cores raises
+// that limit itself with tbb::global_control; the library never does.
 #pragma once
 
 #include <chrono>
@@ -33,12 +34,14 @@ struct DenoiserConfig {
   Geometry geometry;
   Mode mode = Mode::batch;
   std::size_t batch_size = 256;
-  std::chrono::microseconds deadline{2000};  // a partial batch older than this goes at the next push
-  int threads = 2;
+  std::chrono::microseconds deadline{2000};  // a partial batch older than this is sent (batch mode), even if no push follows
+  int threads = 2;      // in all, the caller's thread included
   int shards = 0;       // 0: one per thread
   int tile_width = 32;  // columns per tile
   float threshold = -1; // < 0: the model's own
-  std::size_t chunks_in_flight = 16;
+  // Enough for the caller, which helps the workers until the graph is empty, to leave them a
+  // long stretch of work before it does (measured: 16 costs a tenth of the throughput on 2 cores).
+  std::size_t chunks_in_flight = 64;
 };
 
 struct DenoiserCounts {
@@ -47,7 +50,8 @@ struct DenoiserCounts {
 
 class Denoiser {
  public:
-  // Called from a pipeline thread, in input order, for consecutive runs of events.
+  // Called from a pipeline thread (the caller's own, inside push() or flush(), or a worker), in
+  // input order, for consecutive runs of events. It must not call back into the denoiser.
   using Callback = std::function<void(std::span<const Event>, std::span<const Decision>)>;
 
   Denoiser(std::shared_ptr<const GnnTransformer> model, DenoiserConfig config);
@@ -57,8 +61,8 @@ class Denoiser {
 
   // Decisions go to `callback` instead of the pull queue. Set before the first push.
   void set_callback(Callback callback);
-  // Feeds events (in time order; a step back is clamped and counted). Blocks while the graph is
-  // full. push(), flush() and counts() belong to one producer thread.
+  // Feeds events (in time order; a step back is clamped and counted). While the graph is full it
+  // works on it before returning. push(), flush() and counts() belong to one producer thread.
   void push(std::span<const Event> events);
   // Sends any partial batch and waits until every pushed event has its decision. The destructor
   // does the same.

@@ -55,18 +55,22 @@ void NeighbourhoodIndex::insert(const Event& e) {
     started_ = true;
   }
   const int L = window_.L;
-  int columns[15], n_columns = 0;
+  std::size_t columns[15];
+  int n_columns = 0;
   for (int x = std::max(0, e.x - L), x1 = std::min(geometry_.width - 1, e.x + L); x <= x1; ++x)
-    if (column_[static_cast<std::size_t>(x)] >= 0) columns[n_columns++] = x;
+    if (const int c = column_[static_cast<std::size_t>(x)]; c >= 0) columns[n_columns++] = static_cast<std::size_t>(c);
   if (n_columns == 0) return;
   const auto ring = static_cast<std::uint8_t>(ring_);
   const Entry entry{static_cast<std::int32_t>(e.t - base_), e.x, e.y};
-  for (int y = std::max(0, e.y - L), y1 = std::min(geometry_.height - 1, e.y + L); y <= y1; ++y)
+  const auto width = static_cast<std::size_t>(answered_width_);
+  const int y0 = std::max(0, e.y - L), y1 = std::min(geometry_.height - 1, e.y + L);
+  std::uint8_t* heads = head_.data() + static_cast<std::size_t>(y0) * width;
+  Entry* rings = rings_.data() + static_cast<std::size_t>(y0) * width * ring;
+  for (int y = y0; y <= y1; ++y, heads += width, rings += width * ring)
     for (int c = 0; c < n_columns; ++c) {
-      const std::size_t pixel = slot_of(columns[c], y);
-      std::uint8_t& head = head_[pixel];
+      std::uint8_t& head = heads[columns[c]];
       head = head == 0 ? static_cast<std::uint8_t>(ring - 1) : static_cast<std::uint8_t>(head - 1);
-      rings_[pixel * ring + head] = entry;
+      rings[columns[c] * ring + head] = entry;
     }
 }
 

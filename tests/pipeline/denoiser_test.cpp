@@ -6,6 +6,7 @@
 
 #include <fstream>
 #include <sstream>
+#include <thread>
 
 #include "pipeline/denoiser.hpp"
 #include "stages/graph_builder.hpp"
@@ -52,10 +53,12 @@ TEST(Denoiser, IdenticalForEveryModeBatchThreadShardAndTile) {
     Mode mode;
     std::size_t batch;
     int threads, shards, tile;
+    std::size_t in_flight = 64;
   };
   for (const Setting s : {Setting{Mode::batch, 256, 2, 0, 32}, Setting{Mode::batch, 1, 1, 1, 32}, Setting{Mode::batch, 7, 2, 3, 8},
                           Setting{Mode::batch, 4096, 2, 7, 16}, Setting{Mode::batch, 64, 1, 2, 8}, Setting{Mode::sequential, 1, 2, 2, 32},
-                          Setting{Mode::sequential, 1, 1, 1, 32}}) {
+                          Setting{Mode::sequential, 1, 1, 1, 32}, Setting{Mode::batch, 16, 2, 2, 16, 1},
+                          Setting{Mode::batch, 3, 3, 0, 8, 2}}) {
     DenoiserConfig c;
     c.geometry = g;
     c.mode = s.mode;
@@ -63,6 +66,7 @@ TEST(Denoiser, IdenticalForEveryModeBatchThreadShardAndTile) {
     c.threads = s.threads;
     c.shards = s.shards;
     c.tile_width = s.tile;
+    c.chunks_in_flight = s.in_flight;
     const auto decisions = run(model, events, c, 333);
     ASSERT_EQ(decisions.size(), events.size());
     for (std::size_t i = 0; i < events.size(); ++i) {
@@ -94,6 +98,27 @@ TEST(Denoiser, CallbackDeliversInInputOrderAndCountsInvalidEvents) {
   EXPECT_EQ(seen, events);
   EXPECT_EQ(invalid, 2u);
   EXPECT_EQ(d.counts().invalid, 2u);
+}
+
+// A source that goes quiet: its partial batch is sent once its oldest event is `deadline` old,
+// without another push() or a flush(). (The wait below only bounds a failure; nothing is timed.)
+TEST(Denoiser, DeadlineSendsAPartialBatchWithoutAnotherPush) {
+  const Geometry g{20, 20};
+  auto model = std::make_shared<const GnnTransformer>(GnnTransformer::random(ModelSpec{}, 2));
+  const std::vector<Event> events = test::crowded_stream(g, 10, 6);
+  DenoiserConfig c;
+  c.geometry = g;
+  c.batch_size = 256;
+  c.deadline = std::chrono::microseconds(500);
+  Denoiser d(model, c);
+  d.push(events);
+  std::vector<Decision> out;
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  while (out.size() < events.size() && std::chrono::steady_clock::now() < give_up) {
+    d.pull(out);
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  EXPECT_EQ(out.size(), events.size());
 }
 
 TEST(Denoiser, OneShotProcessWritesTheKeptEvents) {
