@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cstdio>
 #include <fstream>
+#include <string>
 #include <nlohmann/json.hpp>
 
 #include "app/commands.hpp"
@@ -17,7 +18,13 @@
 namespace evd::app {
 namespace {
 
+// The process's peak resident memory since the last reset_peak_rss(), from /proc (Linux resets
+// VmHWM when "5" is written to clear_refs); getrusage's figure, which cannot be reset, otherwise.
+void reset_peak_rss() { std::ofstream("/proc/self/clear_refs") << "5"; }
 long peak_rss_kib() {
+  std::ifstream status("/proc/self/status");
+  for (std::string line; std::getline(status, line);)
+    if (line.rfind("VmHWM:", 0) == 0) return std::stol(line.substr(6));
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
   return u.ru_maxrss;
@@ -82,6 +89,7 @@ Runner add_bench_command(CLI::App& app) {
       flags.threads = threads;
       // The program may set TBB's global limit for itself: `threads` in all, this thread included.
       tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads));
+      reset_peak_rss();
       Denoiser denoiser(model, flags.config(geometry));
       denoiser.record_latency(true);
       const std::uint64_t target = mode == "sequential" ? a->sequential_events : a->events;
@@ -161,7 +169,7 @@ Runner add_bench_command(CLI::App& app) {
       }
     }
     std::ofstream(a->json) << out.dump(2) << "\n";
-    std::printf("\nresults written to %s (peak RSS is the process's high-water mark so far)\n", a->json.c_str());
+    std::printf("\nresults written to %s (peak RSS: the process's, during the run; it includes the recording held in memory and the per-event latency record)\n", a->json.c_str());
     return 0;
   };
 }

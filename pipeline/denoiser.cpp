@@ -89,7 +89,8 @@ struct Denoiser::Impl {
     const ModelSpec& spec = model->spec();
     window = {spec.L, spec.T_us, spec.N_max};
     threshold = config.threshold >= 0 ? config.threshold : spec.threshold;
-    shard_count = config.shards > 0 ? config.shards : std::max(1, config.threads);
+    // One event at a time has nothing to split: sequential mode defaults to a single shard.
+    shard_count = config.shards > 0 ? config.shards : config.mode == Mode::sequential ? 1 : std::max(1, config.threads);
     const ShardLayout layout{shard_count, std::max(1, config.tile_width)};
     const std::size_t graph_batch = config.mode == Mode::sequential ? 1 : config.batch_size;
     for (int s = 0; s < shard_count; ++s)
@@ -187,7 +188,8 @@ struct Denoiser::Impl {
 
   void push(std::span<const Event> events) {
     std::lock_guard lock(producer);
-    const std::size_t chunk_size = config.mode == Mode::sequential ? 1 : config.batch_size;
+    // Each shard takes its share of a chunk: batch_size per shard fills the model's batches.
+    const std::size_t chunk_size = config.mode == Mode::sequential ? 1 : config.batch_size * static_cast<std::size_t>(shard_count);
     const bool timing = recording;
     // Events handed over together enter the pipeline together; those after a submit() (which
     // may have waited for room) enter when it returns.

@@ -4,6 +4,7 @@
 //
 // A oneTBB flow graph inside a task arena of `threads` threads, the caller's own included (the
 // library never touches global TBB state). In batch mode events travel in chunks of
+// `batch_size` x shards, so that each shard scores its share in batches of about (at most)
 // `batch_size`; in sequential mode every event is its own message through the whole graph, run
 // on the caller's thread. Decisions and scores are identical for any mode, batch size, thread
 // count, shard count and tile width. At most `chunks_in_flight` chunks are inside the graph at
@@ -34,14 +35,15 @@ struct DenoiserConfig {
   Geometry geometry;
   Mode mode = Mode::batch;
   std::size_t batch_size = 256;
-  std::chrono::microseconds deadline{2000};  // a partial batch older than this is sent (batch mode), even if no push follows
+  std::chrono::microseconds deadline{2000};  // a partial chunk older than this is sent (batch mode), even if no push follows
   int threads = 2;      // in all, the caller's thread included
-  int shards = 0;       // 0: one per thread
+  int shards = 0;       // 0: one per thread in batch mode, one in sequential mode
   int tile_width = 32;  // columns per tile
   float threshold = -1; // < 0: the model's own
   // Enough for the caller, which helps the workers until the graph is empty, to leave them a
-  // long stretch of work before it does (measured: 16 costs a tenth of the throughput on 2 cores).
-  std::size_t chunks_in_flight = 64;
+  // long stretch of work before it does (measured on 2 cores: 16 chunks of 256 cost a tenth of
+  // the throughput that 32 of 512 give).
+  std::size_t chunks_in_flight = 32;
 };
 
 struct DenoiserCounts {
