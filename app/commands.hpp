@@ -15,5 +15,6 @@ Runner add_generate_command(CLI::App& app);
 Runner add_model_command(CLI::App& app);
 Runner add_filter_command(CLI::App& app);
 Runner add_bench_command(CLI::App& app);
+Runner add_inject_command(CLI::App& app);
 
 }  // namespace evd::app

@@ -98,6 +98,11 @@ bool can_write(Format format) {
          format != Format::unknown;
 }
 
+bool can_write_labels(Format format) {
+  return format == Format::text || format == Format::csv || format == Format::aedat2 || format == Format::hdf5 ||
+         format == Format::mat;
+}
+
 std::vector<Format> writable_formats() {
   std::vector<Format> out;
   for (const auto& [f, name] : kNames)

@@ -29,6 +29,9 @@ std::optional<Format> parse_format(std::string_view name);
 std::vector<Format> readable_formats();
 std::vector<Format> writable_formats();
 bool can_write(Format format);
+// Whether the format's writer stores per-event labels (text, CSV, AEDAT 2.0 for DAVIS
+// addresses, HDF5, MAT).
+bool can_write_labels(Format format);
 
 // Recognises a file by its first bytes (magic numbers, header lines); Format::unknown when the
 // content does not say. Headerless streams (libcaer records, EVT 3.0 payloads) are not
