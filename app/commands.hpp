@@ -16,5 +16,6 @@ Runner add_model_command(CLI::App& app);
 Runner add_filter_command(CLI::App& app);
 Runner add_bench_command(CLI::App& app);
 Runner add_inject_command(CLI::App& app);
+Runner add_render_command(CLI::App& app);
 
 }  // namespace evd::app

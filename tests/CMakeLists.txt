@@ -15,6 +15,7 @@ add_executable(evdenoise_tests
   io/hdf5_test.cpp
   io/aedat4_test.cpp
   io/fuzz_regressions_test.cpp
+  io/picture_test.cpp
   model/golden_test.cpp
   model/model_file_test.cpp
   stages/index_test.cpp
