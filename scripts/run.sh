@@ -25,3 +25,7 @@ echo "[run] evdenoise model init out/random-7q-2l.safetensors (untrained: random
 "$cli" model init --quantities 7 --layers 2 --seed 1 out/random-7q-2l.safetensors
 echo "[run] evdenoise filter $input out/kept.aedat4 --model out/random-7q-2l.safetensors --decisions out/decisions.txt $*"
 "$cli" filter "$input" out/kept.aedat4 --model out/random-7q-2l.safetensors --decisions out/decisions.txt "$@"
+labels=""
+if [ "$input" = out/demo.h5 ]; then labels="--labels"; fi
+echo "[run] evdenoise render $input out/decisions.png --decisions out/decisions.txt $labels $*"
+"$cli" render "$input" out/decisions.png --decisions out/decisions.txt $labels "$@"
