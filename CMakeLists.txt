@@ -58,6 +58,11 @@ pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
 find_path(CONCURRENTQUEUE_INCLUDE_DIR concurrentqueue/concurrentqueue.h REQUIRED)
 find_program(FLATC flatc REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
+find_package(nanoflann REQUIRED)
+find_path(OpenCV_INCLUDE_DIR opencv2/imgproc.hpp PATH_SUFFIXES opencv4 REQUIRED)
+find_library(OpenCV_CORE_LIBRARY opencv_core REQUIRED)
+find_library(OpenCV_IMGPROC_LIBRARY opencv_imgproc REQUIRED)
+set(OpenCV_IMGPROC_LIBRARIES ${OpenCV_IMGPROC_LIBRARY} ${OpenCV_CORE_LIBRARY})
 
 # The library: everything the program, tests, benchmarks and examples link ---------------------
 add_subdirectory(io)

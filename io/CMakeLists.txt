@@ -16,7 +16,7 @@ endforeach()
 add_custom_target(evdenoise_io_flatbuffers DEPENDS ${EVD_FBS_HEADERS})
 
 add_library(evdenoise_io STATIC
-  event.cpp error.cpp format.cpp reader.cpp writer.cpp summary.cpp picture.cpp
+  event.cpp error.cpp format.cpp reader.cpp writer.cpp summary.cpp picture.cpp frame_source.cpp
   detail/byte_source.cpp detail/file_sink.cpp detail/compression.cpp detail/mat5_guard.cpp
   formats/text.cpp formats/aedat2.cpp formats/libcaer.cpp formats/aedat4.cpp
   formats/prophesee.cpp formats/hdf5.cpp formats/mat.cpp)

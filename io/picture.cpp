@@ -34,6 +34,24 @@ void write_png(const std::string& path, const RgbImage& image) {
   png_destroy_write_struct(&png, &info);
 }
 
+ApsFrame read_png_gray(const std::string& path) {
+  png_image image{};
+  image.version = PNG_IMAGE_VERSION;
+  if (!png_image_begin_read_from_file(&image, path.c_str()))
+    throw FormatError(path, 0, std::string("not a readable PNG: ") + image.message);
+  image.format = PNG_FORMAT_GRAY;
+  ApsFrame frame;
+  frame.width = static_cast<int>(image.width);
+  frame.height = static_cast<int>(image.height);
+  frame.pixels.resize(PNG_IMAGE_SIZE(image));
+  if (!png_image_finish_read(&image, nullptr, frame.pixels.data(), 0, nullptr)) {
+    const std::string why = image.message;
+    png_image_free(&image);
+    throw FormatError(path, 0, "PNG decoding failed: " + why);
+  }
+  return frame;
+}
+
 Rgb colour_of(EventClass c) {
   switch (c) {
     case EventClass::on: return {255, 255, 255};

@@ -24,6 +24,9 @@ struct RgbImage {
 
 // Throws FormatError naming the file when it cannot be written.
 void write_png(const std::string& path, const RgbImage& image);
+// Any PNG as 8-bit gray (colour converted by luminance, 16-bit reduced). Throws FormatError
+// naming the file when it is not a readable PNG.
+ApsFrame read_png_gray(const std::string& path);
 
 // What an event's colour says.
 enum class EventClass : std::uint8_t {

@@ -5,7 +5,7 @@ target_link_libraries(evdenoise_model PUBLIC Eigen3::Eigen PRIVATE nlohmann_json
 # -fno-math-errno lets sqrt vectorise; no other fast-math: results must stay reproducible.
 target_compile_options(evdenoise_model PRIVATE -fno-math-errno)
 # GCC 12 reports false -W(maybe-)uninitialized inside its own avx512fintrin.h when Eigen's
-# AVX-512 kernels are inlined (GCC bug 105593); only this target is affected.
+# AVX-512 kernels are inlined (GCC bug 105593); stages/kogtl.cpp (Eigen's Umeyama) is the other place.
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   target_compile_options(evdenoise_model PRIVATE -Wno-maybe-uninitialized -Wno-uninitialized)
 endif()

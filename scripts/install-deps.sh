@@ -13,6 +13,7 @@ packages=(
   libflatbuffers-dev flatbuffers-compiler flatbuffers-compiler-dev
   libpugixml-dev libhdf5-dev libmatio-dev libpng-dev nlohmann-json3-dev
   hdf5-filter-plugin-blosc-serial  # DSEC files compress their HDF5 columns with Blosc
+  libopencv-imgproc-dev libnanoflann-dev  # KoGTL: Canny edges, k-d tree for ICP
 )
 
 missing=()

@@ -1,4 +1,12 @@
 # stages/: the nodes of the dataflow (sources, index, graph builder, inference, filters, sinks).
-add_library(evdenoise_stages STATIC synthetic_scene.cpp noise_injection.cpp dvs_simulator.cpp neighbourhood_index.cpp graph_builder.cpp shard_stage.cpp)
-target_link_libraries(evdenoise_stages PUBLIC evdenoise_io evdenoise_model)
+add_library(evdenoise_stages STATIC synthetic_scene.cpp noise_injection.cpp dvs_simulator.cpp kogtl.cpp neighbourhood_index.cpp graph_builder.cpp shard_stage.cpp)
+target_link_libraries(evdenoise_stages PUBLIC evdenoise_io evdenoise_model PRIVATE ${OpenCV_IMGPROC_LIBRARIES} nanoflann::nanoflann)
+# Debian ships OpenCV's per-module -dev packages without a CMake config: headers and libraries by hand.
+target_include_directories(evdenoise_stages SYSTEM PRIVATE ${OpenCV_INCLUDE_DIR})
 set_target_properties(evdenoise_stages PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# GCC 12 warns inside avx512fintrin.h when Eigen's Umeyama is inlined here: the false
+# -Wmaybe-uninitialized of bug 105593 (see model/) and a -Warray-bounds on 16-float packet loads
+# in branches that 2-row matrices never take (the ASan run executes this code and sees none).
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  set_source_files_properties(kogtl.cpp PROPERTIES COMPILE_OPTIONS "-Wno-maybe-uninitialized;-Wno-uninitialized;-Wno-array-bounds")
+endif()
