@@ -22,6 +22,7 @@ add_executable(evdenoise_tests
   stages/noise_injection_test.cpp
   stages/dvs_simulator_test.cpp
   stages/kogtl_test.cpp
+  stages/graph_sampling_test.cpp
   pipeline/denoiser_test.cpp)
 target_link_libraries(evdenoise_tests PRIVATE evdenoise::evdenoise GTest::gtest_main ${HDF5_C_LIBRARIES} nlohmann_json::nlohmann_json)
 target_include_directories(evdenoise_tests PRIVATE ${HDF5_INCLUDE_DIRS})

@@ -1,0 +1,138 @@
+#include "io/graph_dataset.hpp"
+
+#include <hdf5.h>
+
+#include <nlohmann/json.hpp>
+#include <utility>
+
+#include "io/error.hpp"
+
+namespace evd {
+namespace {
+
+class Id {
+ public:
+  Id(hid_t id, herr_t (*close)(hid_t)) : id_(id), close_(close) {}
+  Id(const Id&) = delete;
+  Id& operator=(const Id&) = delete;
+  ~Id() {
+    if (id_ >= 0) close_(id_);
+  }
+  hid_t get() const { return id_; }
+  bool ok() const { return id_ >= 0; }
+
+ private:
+  hid_t id_;
+  herr_t (*close_)(hid_t);
+};
+
+template <class T>
+void write_array(const std::string& path, hid_t group, const char* name, hid_t type, const std::vector<T>& data, hsize_t rows, hsize_t cols) {
+  const hsize_t dims[2] = {rows, cols};
+  Id space(H5Screate_simple(cols ? 2 : 1, dims, nullptr), H5Sclose);
+  Id set(H5Dcreate2(group, name, type, space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Dclose);
+  if (!set.ok() || (rows > 0 && H5Dwrite(set.get(), type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()) < 0))
+    throw FormatError(path, 0, std::string("cannot write /samples/") + name);
+}
+
+template <class T>
+std::vector<T> read_array(const std::string& path, hid_t group, const char* name, hid_t type, hsize_t rows, hsize_t cols) {
+  Id set(H5Dopen2(group, name, H5P_DEFAULT), H5Dclose);
+  if (!set.ok()) throw FormatError(path, 0, std::string("no dataset /samples/") + name);
+  Id space(H5Dget_space(set.get()), H5Sclose);
+  hsize_t dims[2] = {0, 0};
+  const int rank = H5Sget_simple_extent_dims(space.get(), dims, nullptr);
+  if (rank != (cols ? 2 : 1) || dims[0] != rows || (cols && dims[1] != cols))
+    throw FormatError(path, 0, std::string("/samples/") + name + " has the wrong shape for " + std::to_string(rows) + " samples");
+  std::vector<T> out(static_cast<std::size_t>(rows * (cols ? cols : 1)));
+  if (rows > 0 && H5Dread(set.get(), type, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()) < 0)
+    throw FormatError(path, 0, std::string("cannot read /samples/") + name);
+  return out;
+}
+
+void write_int_attribute(hid_t group, const char* name, std::int64_t v) {
+  Id space(H5Screate(H5S_SCALAR), H5Sclose);
+  Id a(H5Acreate2(group, name, H5T_STD_I64LE, space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+  H5Awrite(a.get(), H5T_NATIVE_INT64, &v);
+}
+
+std::int64_t read_int_attribute(const std::string& path, hid_t group, const char* name) {
+  Id a(H5Aopen(group, name, H5P_DEFAULT), H5Aclose);
+  std::int64_t v = 0;
+  if (!a.ok() || H5Aread(a.get(), H5T_NATIVE_INT64, &v) < 0) throw FormatError(path, 0, std::string("no attribute /samples ") + name);
+  return v;
+}
+
+}  // namespace
+
+void write_graph_samples(const std::string& path, const GraphSamples& s) {
+  const auto n = static_cast<hsize_t>(s.size());
+  const auto k = static_cast<hsize_t>(s.N_max);
+  if (s.x.size() != n * k || s.y.size() != n * k || s.t.size() != n * k || s.label.size() != n || s.split.size() != n ||
+      s.scene.size() != n || s.event_index.size() != n)
+    throw FormatError(path, 0, "graph samples of inconsistent sizes");
+  Id file(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
+  if (!file.ok()) throw FormatError(path, 0, "cannot create the HDF5 file");
+  Id group(H5Gcreate2(file.get(), "samples", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
+  write_array(path, group.get(), "x", H5T_NATIVE_FLOAT, s.x, n, k);
+  write_array(path, group.get(), "y", H5T_NATIVE_FLOAT, s.y, n, k);
+  write_array(path, group.get(), "t", H5T_NATIVE_FLOAT, s.t, n, k);
+  write_array(path, group.get(), "nodes", H5T_NATIVE_UINT8, s.nodes, n, 0);
+  write_array(path, group.get(), "label", H5T_NATIVE_UINT8, s.label, n, 0);
+  write_array(path, group.get(), "split", H5T_NATIVE_UINT8, s.split, n, 0);
+  write_array(path, group.get(), "scene", H5T_NATIVE_UINT16, s.scene, n, 0);
+  write_array(path, group.get(), "event_index", H5T_NATIVE_UINT64, s.event_index, n, 0);
+  write_int_attribute(group.get(), "L", s.L);
+  write_int_attribute(group.get(), "T_us", s.T_us);
+  write_int_attribute(group.get(), "N_max", s.N_max);
+  nlohmann::json scenes = nlohmann::json::array();
+  for (const auto& sc : s.scenes) scenes.push_back({{"path", sc.path}, {"tag", sc.tag}});
+  const std::string text = scenes.dump();
+  Id type(H5Tcopy(H5T_C_S1), H5Tclose);
+  H5Tset_size(type.get(), text.size() + 1);
+  Id space(H5Screate(H5S_SCALAR), H5Sclose);
+  Id a(H5Acreate2(group.get(), "scenes", type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+  if (!a.ok() || H5Awrite(a.get(), type.get(), text.c_str()) < 0) throw FormatError(path, 0, "cannot write the scene list");
+}
+
+GraphSamples read_graph_samples(const std::string& path) {
+  Id file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+  if (!file.ok()) throw FormatError(path, 0, "not a readable HDF5 file");
+  Id group(H5Gopen2(file.get(), "samples", H5P_DEFAULT), H5Gclose);
+  if (!group.ok()) throw FormatError(path, 0, "no group /samples: not a graph-sample file");
+  GraphSamples s;
+  s.L = static_cast<int>(read_int_attribute(path, group.get(), "L"));
+  s.T_us = read_int_attribute(path, group.get(), "T_us");
+  s.N_max = static_cast<int>(read_int_attribute(path, group.get(), "N_max"));
+  if (s.N_max < 1 || s.N_max > 64) throw FormatError(path, 0, "attribute N_max out of 1..64");
+  Id set(H5Dopen2(group.get(), "nodes", H5P_DEFAULT), H5Dclose);
+  if (!set.ok()) throw FormatError(path, 0, "no dataset /samples/nodes");
+  Id space(H5Dget_space(set.get()), H5Sclose);
+  hsize_t n = 0;
+  H5Sget_simple_extent_dims(space.get(), &n, nullptr);
+  const auto k = static_cast<hsize_t>(s.N_max);
+  s.x = read_array<float>(path, group.get(), "x", H5T_NATIVE_FLOAT, n, k);
+  s.y = read_array<float>(path, group.get(), "y", H5T_NATIVE_FLOAT, n, k);
+  s.t = read_array<float>(path, group.get(), "t", H5T_NATIVE_FLOAT, n, k);
+  s.nodes = read_array<std::uint8_t>(path, group.get(), "nodes", H5T_NATIVE_UINT8, n, 0);
+  s.label = read_array<std::uint8_t>(path, group.get(), "label", H5T_NATIVE_UINT8, n, 0);
+  s.split = read_array<std::uint8_t>(path, group.get(), "split", H5T_NATIVE_UINT8, n, 0);
+  s.scene = read_array<std::uint16_t>(path, group.get(), "scene", H5T_NATIVE_UINT16, n, 0);
+  s.event_index = read_array<std::uint64_t>(path, group.get(), "event_index", H5T_NATIVE_UINT64, n, 0);
+  Id a(H5Aopen(group.get(), "scenes", H5P_DEFAULT), H5Aclose);
+  if (!a.ok()) throw FormatError(path, 0, "no attribute /samples scenes");
+  Id type(H5Aget_type(a.get()), H5Tclose);
+  std::string text(H5Tget_size(type.get()), '\0');
+  if (H5Aread(a.get(), type.get(), text.data()) < 0) throw FormatError(path, 0, "cannot read the scene list");
+  text.resize(text.find('\0') == std::string::npos ? text.size() : text.find('\0'));
+  try {
+    for (const auto& sc : nlohmann::json::parse(text)) s.scenes.push_back({sc.at("path").get<std::string>(), sc.at("tag").get<std::string>()});
+  } catch (const std::exception& e) {
+    throw FormatError(path, 0, std::string("the scene list is not valid JSON: ") + e.what());
+  }
+  for (const auto sc : s.scene)
+    if (sc >= s.scenes.size()) throw FormatError(path, 0, "a sample names scene " + std::to_string(sc) + " of " + std::to_string(s.scenes.size()));
+  return s;
+}
+
+}  // namespace evd

@@ -1,0 +1,41 @@
+// The graph-sample file that `evdenoise dataset build` writes and the trainer and evaluator read:
+// for each sampled event, its local-volume graph as the model takes it (node features in
+// [0.05, 0.95], node 0 the event itself, then its neighbours latest first), its label, its split
+// (0 train, 1 test) and where it came from. One HDF5 file:
+//
+//   /samples/x, /samples/y, /samples/t   float32 [n, N_max]  node features (unused nodes 0)
+//   /samples/nodes                       uint8   [n]         nodes in the graph, 1..N_max
+//   /samples/label                       uint8   [n]         1 real, 0 noise
+//   /samples/split                       uint8   [n]         0 train, 1 test
+//   /samples/scene                       uint16  [n]         index into the scene list
+//   /samples/event_index                 uint64  [n]         the event's position in its scene file
+//   attributes of /samples: L, T_us, N_max (int64), scenes (JSON text: [{"path", "tag"}, ...])
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace evd {
+
+struct GraphSamples {
+  int L = 2;
+  std::int64_t T_us = 50'000;
+  int N_max = 10;
+  std::vector<float> x, y, t;  // sample i, node j at [i * N_max + j]
+  std::vector<std::uint8_t> nodes, label, split;
+  std::vector<std::uint16_t> scene;
+  std::vector<std::uint64_t> event_index;
+  struct Scene {
+    std::string path, tag;
+  };
+  std::vector<Scene> scenes;
+
+  std::size_t size() const { return nodes.size(); }
+};
+
+// Both throw FormatError naming the file and the dataset or attribute that is wrong.
+void write_graph_samples(const std::string& path, const GraphSamples& samples);
+GraphSamples read_graph_samples(const std::string& path);
+
+}  // namespace evd

@@ -1,0 +1,76 @@
+#include "stages/graph_sampling.hpp"
+
+#include <algorithm>
+#include <random>
+#include <stdexcept>
+
+#include "stages/graph_builder.hpp"
+
+namespace evd {
+
+std::vector<std::uint64_t> choose_balanced(const std::vector<std::uint8_t>& labels, std::size_t per_class, std::uint64_t seed) {
+  std::vector<std::uint64_t> real, noise;
+  for (std::uint64_t i = 0; i < labels.size(); ++i) (labels[i] == kReal ? real : noise).push_back(i);
+  const std::size_t k = std::min({per_class, real.size(), noise.size()});
+  std::mt19937_64 rng(seed);
+  std::vector<std::uint64_t> chosen;
+  std::sample(real.begin(), real.end(), std::back_inserter(chosen), k, rng);
+  std::sample(noise.begin(), noise.end(), std::back_inserter(chosen), k, rng);
+  std::sort(chosen.begin(), chosen.end());
+  return chosen;
+}
+
+void append_graph_samples(EventReader& reader, const std::vector<std::uint64_t>& chosen, const Window& window, std::uint16_t scene,
+                          double train_fraction, std::uint64_t seed, GraphSamples& out) {
+  if (out.N_max != window.N_max || out.L != window.L || out.T_us != window.T_us)
+    throw std::invalid_argument("graph samples: the window differs from the file's");
+  NeighbourhoodIndex index(reader.geometry(), window);
+  const GraphBuilder builder(window);
+  GraphBatch batch;
+  batch.reset(window.N_max, chosen.size());
+  std::vector<Neighbour> neighbours;
+  std::vector<std::uint8_t> labels;
+  EventChunk chunk;
+  std::uint64_t position = 0;
+  std::size_t next = 0;
+  while (next < chosen.size() && reader.read(chunk)) {
+    if (!chunk.has_labels()) throw std::invalid_argument("graph samples need a labelled stream");
+    for (std::size_t i = 0; i < chunk.size(); ++i, ++position) {
+      const Event& e = chunk.events[i];
+      if (next < chosen.size() && chosen[next] == position) {
+        index.query(e, neighbours);
+        builder.append(batch, e, neighbours);
+        labels.push_back(chunk.labels[i]);
+        ++next;
+      }
+      index.insert(e);
+    }
+  }
+  if (next < chosen.size()) throw std::invalid_argument("graph samples: the stream ended before its chosen events");
+  // The split, per class, so that train and test stay balanced.
+  std::vector<std::uint8_t> split(chosen.size(), 1);
+  std::mt19937_64 rng(seed ^ 0x5b11ULL);
+  for (const std::uint8_t cls : {std::uint8_t{kReal}, std::uint8_t{kNoise}}) {
+    std::vector<std::size_t> members;
+    for (std::size_t i = 0; i < labels.size(); ++i)
+      if (labels[i] == cls) members.push_back(i);
+    std::shuffle(members.begin(), members.end(), rng);
+    const auto train = static_cast<std::size_t>(train_fraction * static_cast<double>(members.size()) + 0.5);
+    for (std::size_t m = 0; m < train && m < members.size(); ++m) split[members[m]] = 0;
+  }
+  const auto n_max = static_cast<std::size_t>(window.N_max);
+  for (std::size_t s = 0; s < chosen.size(); ++s) {
+    for (std::size_t j = 0; j < n_max; ++j) {
+      out.x.push_back(batch.x(static_cast<int>(j), s));
+      out.y.push_back(batch.y(static_cast<int>(j), s));
+      out.t.push_back(batch.t(static_cast<int>(j), s));
+    }
+    out.nodes.push_back(batch.nodes[s]);
+    out.label.push_back(labels[s]);
+    out.split.push_back(split[s]);
+    out.scene.push_back(scene);
+    out.event_index.push_back(chosen[s]);
+  }
+}
+
+}  // namespace evd

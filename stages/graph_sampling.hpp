@@ -1,0 +1,25 @@
+// Balanced graph samples from a labelled stream, the paper's way: per scene, as many real as
+// noise events (the paper: 4000 + 4000), chosen by seed, each with its local-volume graph built
+// on the whole stream, and split train/test.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "io/graph_dataset.hpp"
+#include "io/reader.hpp"
+#include "stages/neighbourhood_index.hpp"
+
+namespace evd {
+
+// Indices (ascending) of `per_class` real and `per_class` noise events, or of as many as the
+// smaller class has of each: the same seed, the same choice.
+std::vector<std::uint64_t> choose_balanced(const std::vector<std::uint8_t>& labels, std::size_t per_class, std::uint64_t seed);
+
+// Streams `reader` (a labelled stream, from its start) and appends the graphs of the `chosen`
+// events to `out` with their labels, scene number and split: a seeded `train_fraction` of the
+// chosen events of each class is train (0), the rest test (1).
+void append_graph_samples(EventReader& reader, const std::vector<std::uint64_t>& chosen, const Window& window, std::uint16_t scene,
+                          double train_fraction, std::uint64_t seed, GraphSamples& out);
+
+}  // namespace evd

@@ -1,0 +1,81 @@
+// Dataset building: balanced choice by seed, each sample's graph equal to the brute-force local
+// volume over the whole stream, an 80/20 split per class, and the graph-sample file read back
+// exactly; a file that is not one is refused with its name.
+#include <gtest/gtest.h>
+
+#include "io/graph_dataset.hpp"
+#include "stages/graph_builder.hpp"
+#include "stages/graph_sampling.hpp"
+#include "tests/stages/brute_force.hpp"
+#include "tests/support.hpp"
+
+namespace evd {
+namespace {
+
+TEST(GraphSampling, BalancedChoiceBySeed) {
+  std::vector<std::uint8_t> labels(1000, kNoise);
+  for (std::size_t i = 0; i < 1000; i += 5) labels[i] = kReal;  // 200 real, 800 noise
+  const auto a = choose_balanced(labels, 50, 1), b = choose_balanced(labels, 50, 1), c = choose_balanced(labels, 50, 2);
+  ASSERT_EQ(a.size(), 100u);
+  EXPECT_EQ(a, b);
+  EXPECT_NE(a, c);
+  EXPECT_TRUE(std::is_sorted(a.begin(), a.end()));
+  std::size_t real = 0;
+  for (auto i : a) real += labels[i] == kReal;
+  EXPECT_EQ(real, 50u);
+  EXPECT_EQ(choose_balanced(labels, 500, 1).size(), 400u);  // capped by the 200 real events
+}
+
+TEST(GraphSampling, GraphsEqualTheBruteForceVolumeAndTheFileRoundTrips) {
+  const Geometry g{40, 30};
+  test::ScratchDir dir;
+  EventChunk stream;
+  stream.events = test::crowded_stream(g, 3000, 12);
+  for (std::size_t i = 0; i < stream.size(); ++i) stream.labels.push_back(i % 3 == 0 ? kReal : kNoise);
+  test::write_events(dir.file("s.h5"), stream, g);
+  const Window w{2, 3000, 10};
+  const auto chosen = choose_balanced(stream.labels, 200, 9);
+  GraphSamples samples;
+  samples.L = w.L;
+  samples.T_us = w.T_us;
+  samples.N_max = w.N_max;
+  auto reader = open_reader(dir.file("s.h5"));
+  append_graph_samples(*reader, chosen, w, 0, 0.8, 9, samples);
+  samples.scenes.push_back({dir.file("s.h5"), "test"});
+  ASSERT_EQ(samples.size(), 400u);
+  std::size_t train_real = 0, train_noise = 0;
+  for (std::size_t s = 0; s < samples.size(); ++s) {
+    const std::size_t i = samples.event_index[s];
+    EXPECT_EQ(samples.label[s], stream.labels[i]);
+    GraphBatch ref;
+    ref.reset(w.N_max, 1);
+    GraphBuilder(w).append(ref, stream.events[i], test::brute_force_neighbours(stream.events, i, w));
+    ASSERT_EQ(samples.nodes[s], ref.nodes[0]) << "sample " << s;
+    for (int j = 0; j < w.N_max; ++j) {
+      ASSERT_EQ(samples.x[s * 10 + static_cast<std::size_t>(j)], ref.x(j, 0));
+      ASSERT_EQ(samples.t[s * 10 + static_cast<std::size_t>(j)], ref.t(j, 0));
+    }
+    if (samples.split[s] == 0) ++(samples.label[s] == kReal ? train_real : train_noise);
+  }
+  EXPECT_EQ(train_real, 160u);
+  EXPECT_EQ(train_noise, 160u);
+  write_graph_samples(dir.file("d.h5"), samples);
+  const GraphSamples back = read_graph_samples(dir.file("d.h5"));
+  EXPECT_EQ(back.x, samples.x);
+  EXPECT_EQ(back.t, samples.t);
+  EXPECT_EQ(back.nodes, samples.nodes);
+  EXPECT_EQ(back.split, samples.split);
+  EXPECT_EQ(back.event_index, samples.event_index);
+  ASSERT_EQ(back.scenes.size(), 1u);
+  EXPECT_EQ(back.scenes[0].tag, "test");
+  EXPECT_EQ(back.T_us, 3000);
+  try {
+    read_graph_samples(dir.file("s.h5"));  // an event file, not a graph-sample file
+    FAIL() << "no error";
+  } catch (const FormatError& e) {
+    EXPECT_NE(std::string(e.what()).find("s.h5"), std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace evd
