@@ -1,0 +1,60 @@
+// How well a denoiser did, per event, with labels (baselines.md, Metrics): the confusion counts,
+// the paper's measures and the field's, ROC curves and their AUC, and E-MLB's no-reference ESR.
+// Positive class = real activity. A measure whose denominator is zero is undefined: std::nullopt
+// (printed "undefined"), never a division by zero or a made-up 0 or 1.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <vector>
+
+#include "io/event.hpp"
+
+namespace evd {
+
+struct Confusion {
+  std::uint64_t tp = 0, fp = 0, tn = 0, fn = 0;  // real kept, noise kept, noise removed, real removed
+  void add(bool real, bool kept) { ++(real ? (kept ? tp : fn) : (kept ? fp : tn)); }
+  std::uint64_t total() const { return tp + fp + tn + fn; }
+  Confusion& operator+=(const Confusion& o) {
+    tp += o.tp, fp += o.fp, tn += o.tn, fn += o.fn;
+    return *this;
+  }
+};
+
+using Measure = std::optional<double>;  // nullopt: undefined (a zero denominator)
+
+struct Measures {
+  // The paper's: accuracy (TP+TN)/all; SR = TP/(TP+FP); NR = FN/(TN+FN); SNR = TP/FN, as the
+  // paper defines it.
+  Measure accuracy, sr, nr, paper_snr;
+  // The field's: TPR = TP/(TP+FN); TNR = TN/(TN+FP); FPR = 1 - TNR; F1; outSNR = TP/FP (jAER);
+  // SNR in dB = 10 log10(TP/FP) (DVSCLEAN).
+  Measure tpr, tnr, fpr, f1, out_snr, snr_db;
+};
+Measures measures(const Confusion& c);
+
+struct RocPoint {
+  double fpr, tpr;
+};
+enum class RocKind {
+  score_sweep,     // a score threshold swept over every distinct score (learned models)
+  parameter_sweep  // one point per parameter setting of a rule filter
+};
+struct Roc {
+  RocKind kind;
+  std::vector<RocPoint> points;  // by FPR, then TPR, from (0,0) to (1,1)
+  Measure auc;                   // trapezoids; undefined without both classes
+};
+// Keeps an event when score >= threshold, for every threshold; ties move together.
+Roc roc_from_scores(std::span<const float> scores, std::span<const std::uint8_t> labels);
+// One filter's confusion per parameter setting; the curve is closed to (0,0) and (1,1).
+Roc roc_from_settings(std::span<const Confusion> settings);
+
+// E-MLB's event structural ratio of a stream (no labels): per slice of `slice` events,
+// sqrt([sum n_i(n_i - 1) / (N(N - 1))] * [K - sum (1 - M/N)^n_i]) with n_i the events of pixel i,
+// K the pixel count, M = floor(2N/3); the mean over whole slices. Undefined with no whole slice.
+Measure esr(std::span<const Event> events, const Geometry& geometry, std::size_t slice = 30'000);
+
+}  // namespace evd
