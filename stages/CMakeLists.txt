@@ -1,5 +1,9 @@
 # stages/: the nodes of the dataflow (sources, index, graph builder, inference, filters, sinks).
-add_library(evdenoise_stages STATIC synthetic_scene.cpp noise_injection.cpp dvs_simulator.cpp kogtl.cpp graph_sampling.cpp metrics.cpp neighbourhood_index.cpp graph_builder.cpp shard_stage.cpp)
+add_library(evdenoise_stages STATIC
+  synthetic_scene.cpp noise_injection.cpp dvs_simulator.cpp kogtl.cpp graph_sampling.cpp metrics.cpp
+  neighbourhood_index.cpp graph_builder.cpp shard_stage.cpp
+  filters/event_filter.cpp filters/neighbour_support.cpp filters/subsampled.cpp filters/khodamoradi.cpp
+  filters/density.cpp filters/own_pixel.cpp)
 target_link_libraries(evdenoise_stages PUBLIC evdenoise_io evdenoise_model PRIVATE ${OpenCV_IMGPROC_LIBRARIES} nanoflann::nanoflann)
 # Debian ships OpenCV's per-module -dev packages without a CMake config: headers and libraries by hand.
 target_include_directories(evdenoise_stages SYSTEM PRIVATE ${OpenCV_INCLUDE_DIR})

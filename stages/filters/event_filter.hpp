@@ -1,0 +1,38 @@
+// The classical filters (baselines.md), behind one interface: events in stream order in, one
+// Decision per event out (keep, and a support score in [0, 1]); state carries over between calls.
+//
+// Time tests are strict, as jAER, dv-processing and libcaer have them: a past event supports
+// when t - t_past < dt (so at exactly dt it no longer does). Neighbourhoods are clipped at the
+// sensor border: no pixel outside is read and none is missing at the last row or column.
+// Events outside the geometry get valid = 0, keep = 0 and change no state.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <span>
+#include <string>
+
+#include "io/event.hpp"
+#include "stages/work_chunk.hpp"
+
+namespace evd {
+
+class EventFilter {
+ public:
+  virtual ~EventFilter() = default;
+  virtual void decide(std::span<const Event> events, std::span<Decision> out) = 0;
+  virtual std::string describe() const = 0;  // name and every parameter's value
+};
+
+// Parameters of a filter spec: "stcf:k=3,dt=2000". Unknown keys are an error.
+using FilterParams = std::map<std::string, double>;
+
+// Builds a filter from a spec: one of baf, nnb, liu, khodamoradi, yang, stcf, refractory,
+// hotpixel, with `:key=value,...` parameters; several separated by commas form a chain
+// ("hotpixel,stcf:k=3,dt=2000": a token with '=' belongs to the filter before it), where each
+// filter sees only what the ones before it kept. Throws std::invalid_argument naming the
+// unknown filter, key or bad value.
+std::unique_ptr<EventFilter> make_filter(const std::string& spec, const Geometry& geometry);
+
+}  // namespace evd

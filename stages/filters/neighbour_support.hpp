@@ -1,0 +1,35 @@
+// The filters that count supporting neighbours in a square around the event, from each pixel's
+// last timestamp (and polarity): BAF (Delbruck 2008: any of the 8 neighbours within dt), NNb
+// (Padala 2018: no public code, so BAF with 3x3 and one supporter, 1 ms) and STCF (Guo &
+// Delbruck 2022: at least k of the (2r+1)^2 - 1 neighbours, same polarity by default). One
+// implementation; they differ by parameters. The own pixel never supports itself.
+#pragma once
+
+#include <vector>
+
+#include "stages/filters/event_filter.hpp"
+
+namespace evd {
+
+struct NeighbourSupportParams {
+  std::string name = "baf";
+  int radius = 1;                  // the square is (2 radius + 1)^2
+  std::int64_t dt_us = 2000;       // dv-processing's BAF default
+  int min_support = 1;             // k
+  bool same_polarity = false;
+};
+
+class NeighbourSupportFilter : public EventFilter {
+ public:
+  NeighbourSupportFilter(const Geometry& geometry, const NeighbourSupportParams& params);
+  void decide(std::span<const Event> events, std::span<Decision> out) override;
+  std::string describe() const override;
+
+ private:
+  Geometry geometry_;
+  NeighbourSupportParams params_;
+  std::vector<std::int64_t> last_t_;
+  std::vector<std::uint8_t> last_p_;
+};
+
+}  // namespace evd

@@ -1,0 +1,45 @@
+// Filters that look at the event's own pixel only.
+//   Refractory: kept when the pixel's previous event is at least `period` older (its first
+//   event is kept). dv-processing: 250 us; libcaer: 100 us.
+//   Hot pixel: over the first `learn` microseconds of the stream every event is kept and counted
+//   per pixel; afterwards events of pixels that fired at least `min_events` times while learning
+//   are removed (libcaer: 1 s, 10 000 events).
+#pragma once
+
+#include <vector>
+
+#include "stages/filters/event_filter.hpp"
+
+namespace evd {
+
+class RefractoryFilter : public EventFilter {
+ public:
+  RefractoryFilter(const Geometry& geometry, std::int64_t period_us);
+  void decide(std::span<const Event> events, std::span<Decision> out) override;
+  std::string describe() const override;
+
+ private:
+  Geometry geometry_;
+  std::int64_t period_us_;
+  std::vector<std::int64_t> last_t_;
+};
+
+class HotPixelFilter : public EventFilter {
+ public:
+  HotPixelFilter(const Geometry& geometry, std::int64_t learn_us, std::uint32_t min_events);
+  void decide(std::span<const Event> events, std::span<Decision> out) override;
+  std::string describe() const override;
+  const std::vector<std::uint32_t>& hot_pixels() const { return hot_; }  // y * width + x, once learnt
+
+ private:
+  Geometry geometry_;
+  std::int64_t learn_us_;
+  std::uint32_t min_events_;
+  bool started_ = false, learnt_ = false;
+  std::int64_t until_ = 0;
+  std::vector<std::uint32_t> count_;
+  std::vector<std::uint8_t> is_hot_;
+  std::vector<std::uint32_t> hot_;
+};
+
+}  // namespace evd
