@@ -26,10 +26,16 @@ class NeighbourSupportFilter : public EventFilter {
   std::string describe() const override;
 
  private:
+  std::size_t slot(const Event& e) const;
+
   Geometry geometry_;
   NeighbourSupportParams params_;
-  std::vector<std::int64_t> last_t_;
-  std::vector<std::uint8_t> last_p_;
+  // Last timestamps on a grid padded by `radius` on every side with "never", so that the test
+  // reads a fixed list of offsets with no border branches: one grid for any polarity, or one per
+  // polarity when supporters must match.
+  std::size_t stride_;
+  std::vector<std::ptrdiff_t> offsets_;  // the square around a pixel, the pixel itself left out
+  std::vector<std::int64_t> any_, by_polarity_[2];
 };
 
 }  // namespace evd

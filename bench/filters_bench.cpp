@@ -1,0 +1,55 @@
+// Every classical filter, single thread, on the real DAVIS346 recording (demo-01.aedat4, or a
+// synthetic stream without it), in chunks of 4096 events as the pipeline hands them over.
+// Run: build/bench/evdenoise_bench_filters
+#include <benchmark/benchmark.h>
+
+#include <filesystem>
+
+#include "io/reader.hpp"
+#include "stages/filters/event_filter.hpp"
+#include "stages/synthetic_scene.hpp"
+
+namespace {
+
+const std::vector<evd::Event>& recording() {
+  static const std::vector<evd::Event> events = [] {
+    const std::filesystem::path demo = std::filesystem::path(EVD_SHARED_DATA_DIR) / "emlb-demo-davis346/demo-01.aedat4";
+    if (std::filesystem::exists(demo)) return evd::read_all(demo.string()).events;
+    evd::SyntheticScene scene({});
+    evd::EventChunk all, c;
+    while (scene.next(c)) all.append(c);
+    return all.events;
+  }();
+  return events;
+}
+
+void BM_Filter(benchmark::State& state, const char* spec) {
+  const auto& events = recording();
+  std::vector<evd::Decision> decisions(4096);
+  std::uint64_t kept = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    auto filter = evd::make_filter(spec, {346, 260});
+    state.ResumeTiming();
+    for (std::size_t i = 0; i < events.size(); i += 4096) {
+      const std::size_t n = std::min<std::size_t>(4096, events.size() - i);
+      filter->decide(std::span<const evd::Event>(events.data() + i, n), std::span<evd::Decision>(decisions.data(), n));
+      kept += decisions[0].keep;
+    }
+  }
+  benchmark::DoNotOptimize(kept);
+  state.SetItemsProcessed(static_cast<std::int64_t>(events.size() * state.iterations()));
+}
+BENCHMARK_CAPTURE(BM_Filter, baf, "baf")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Filter, nnb, "nnb")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Filter, stcf_k2, "stcf")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Filter, liu_s1, "liu:s=1")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Filter, liu_s2, "liu:s=2")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Filter, khodamoradi, "khodamoradi")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Filter, yang, "yang")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Filter, refractory, "refractory")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Filter, hotpixel, "hotpixel")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Filter, hotpixel_stcf, "hotpixel,stcf")->Unit(benchmark::kMillisecond);
+
+}  // namespace
+BENCHMARK_MAIN();
