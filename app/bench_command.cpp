@@ -78,9 +78,8 @@ Runner add_bench_command(CLI::App& app) {
     if (recording.empty()) throw CLI::ValidationError("IN", "the recording holds no events");
     const std::int64_t period = recording.events.back().t - recording.events.front().t + 1;
     const auto model = a->denoiser.load_model();
-    std::printf("%s: %zu events, looped; model %dQ %d layers, L %d, T %lld us, N_max %d; batch %zu\n", a->in.c_str(),
-                recording.size(), model->spec().quantities, model->spec().layers, model->spec().L,
-                static_cast<long long>(model->spec().T_us), model->spec().N_max, a->denoiser.batch);
+    std::printf("%s: %zu events, looped; %s; batch %zu\n", a->in.c_str(), recording.size(),
+                a->denoiser.describe(geometry, model).c_str(), a->denoiser.batch);
     // One run of one configuration: the recording looped to the target, pushed in slices of
     // 4096 while the decisions are pulled, as a user would.
     const auto run = [&](const std::string& mode, int threads) {
@@ -90,7 +89,8 @@ Runner add_bench_command(CLI::App& app) {
       // The program may set TBB's global limit for itself: `threads` in all, this thread included.
       tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads));
       reset_peak_rss();
-      Denoiser denoiser(model, flags.config(geometry));
+      const auto made = flags.make(geometry, model);
+      Denoiser& denoiser = *made;
       denoiser.record_latency(true);
       const std::uint64_t target = mode == "sequential" ? a->sequential_events : a->events;
       std::vector<Event> slice;

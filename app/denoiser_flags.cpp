@@ -1,10 +1,16 @@
 #include "app/denoiser_flags.hpp"
 
+#include "stages/filters/event_filter.hpp"
+
 namespace evd::app {
 
-void DenoiserFlags::add_to(CLI::App& c, bool model_required) {
+void DenoiserFlags::add_to(CLI::App& c) {
   auto* m = c.add_option("--model", model, "model file (.safetensors)");
-  if (model_required) m->required();
+  auto* f = c.add_option("--filter", filter,
+                         "a classical filter instead of the model: baf, nnb, liu, khodamoradi, yang, stcf, refractory, hotpixel, "
+                         "with :key=value parameters, several chained with commas (e.g. hotpixel,stcf:k=3,dt=2000)");
+  m->excludes(f);
+  f->excludes(m);
   c.add_option("--mode", mode, "batch (micro-batches) or sequential (one event at a time)")->check(CLI::IsMember({"batch", "sequential"}))->capture_default_str();
   c.add_option("--batch", batch, "events per micro-batch")->check(CLI::Range(1, 1 << 20))->capture_default_str();
   c.add_option("--threads", threads, "threads in all, the calling one included")->check(CLI::Range(1, 256))->capture_default_str();
@@ -16,7 +22,21 @@ void DenoiserFlags::add_to(CLI::App& c, bool model_required) {
 }
 
 std::shared_ptr<const GnnTransformer> DenoiserFlags::load_model() const {
+  if (!filter.empty()) return nullptr;
+  if (model.empty()) throw CLI::RequiredError("--model or --filter (no trained model ships yet)");
   return std::make_shared<const GnnTransformer>(GnnTransformer::load(model));
+}
+
+std::unique_ptr<Denoiser> DenoiserFlags::make(const Geometry& geometry, const std::shared_ptr<const GnnTransformer>& shared) const {
+  if (!filter.empty()) return std::make_unique<Denoiser>(make_filter(filter, geometry), config(geometry));
+  return std::make_unique<Denoiser>(shared, config(geometry));
+}
+
+std::string DenoiserFlags::describe(const Geometry& geometry, const std::shared_ptr<const GnnTransformer>& shared) const {
+  if (!filter.empty()) return "filter " + make_filter(filter, geometry)->describe();
+  const ModelSpec& s = shared->spec();
+  return "model " + model + " (" + std::to_string(s.quantities) + "Q, " + std::to_string(s.layers) + " layers, L " + std::to_string(s.L) +
+         ", T " + std::to_string(s.T_us) + " us, N_max " + std::to_string(s.N_max) + ")";
 }
 
 DenoiserConfig DenoiserFlags::config(const Geometry& geometry) const {
@@ -34,7 +54,7 @@ DenoiserConfig DenoiserFlags::config(const Geometry& geometry) const {
 }
 
 std::unique_ptr<Denoiser> DenoiserFlags::make(const Geometry& geometry) const {
-  return std::make_unique<Denoiser>(load_model(), config(geometry));
+  return make(geometry, load_model());
 }
 
 }  // namespace evd::app

@@ -61,7 +61,8 @@ Runner add_filter_command(CLI::App& app) {
     auto reader = open_reader(a->in, a->reader.options());
     // The program may set TBB's global limit for itself: `threads` in all, this reading thread included.
     tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(a->denoiser.threads));
-    auto denoiser = a->denoiser.make(reader->geometry());
+    const auto model = a->denoiser.load_model();
+    auto denoiser = a->denoiser.make(reader->geometry(), model);
     WriterOptions wo;
     wo.geometry = reader->geometry();
     auto writer = open_writer(a->out, wo);
@@ -101,6 +102,7 @@ Runner add_filter_command(CLI::App& app) {
                 c.in ? 100.0 * static_cast<double>(c.kept) / static_cast<double>(c.in) : 0.0,
                 static_cast<unsigned long long>(c.removed - c.invalid), static_cast<unsigned long long>(invalid),
                 static_cast<unsigned long long>(reader->stats().out_of_geometry), static_cast<unsigned long long>(c.invalid));
+    std::printf("decided by  %s\n", a->denoiser.describe(reader->geometry(), model).c_str());
     std::printf("wall time   %.3f s\nthroughput  %.3f Mev/s (%s mode, batch %zu, %d threads)\n", seconds,
                 seconds > 0 ? static_cast<double>(c.in) / seconds / 1e6 : 0.0,
                 denoiser->config().mode == Mode::sequential ? "sequential" : "batch", denoiser->config().batch_size,

@@ -17,6 +17,7 @@
 #include <stop_token>
 #include <thread>
 
+#include "stages/filters/event_filter.hpp"
 #include "stages/shard_stage.hpp"
 
 namespace evd {
@@ -37,7 +38,8 @@ struct Denoiser::Impl {
     return std::max(0, std::min(std::max(1, c.threads), limit) - 1);
   }
 
-  std::shared_ptr<const GnnTransformer> model;
+  std::shared_ptr<const GnnTransformer> model;  // either the model
+  std::unique_ptr<EventFilter> filter;          // or a rule filter, one serial node
   DenoiserConfig config;
   int workers;
   Window window;
@@ -54,6 +56,7 @@ struct Denoiser::Impl {
   std::unique_ptr<flow::function_node<ShardBatchesPtr, ShardBatchesPtr>> inference;
   using Collect = flow::multifunction_node<ShardBatchesPtr, std::tuple<WorkChunkPtr>>;
   std::unique_ptr<Collect> collect;
+  std::unique_ptr<flow::function_node<WorkChunkPtr, WorkChunkPtr>> filter_node;
   std::unique_ptr<flow::sequencer_node<WorkChunkPtr>> output_order;
   std::unique_ptr<flow::function_node<WorkChunkPtr>> deliver;
 
@@ -80,21 +83,27 @@ struct Denoiser::Impl {
   std::mutex latency_mutex;
   std::vector<std::int64_t> latencies;
 
-  Impl(std::shared_ptr<const GnnTransformer> m, DenoiserConfig c)
+  Impl(std::shared_ptr<const GnnTransformer> m, std::unique_ptr<EventFilter> f, DenoiserConfig c)
       // `threads` counts the caller's thread: the arena keeps a slot for it and asks for
       // threads - 1 workers. The caller pushes, and helps run the graph whenever it is full.
-      : model(std::move(m)), config(c), workers(available_workers(c)), arena(workers + 1, 1) {
+      : model(std::move(m)), filter(std::move(f)), config(c), workers(available_workers(c)), arena(workers + 1, 1) {
     if (!config.geometry.known()) throw std::invalid_argument("Denoiser needs the sensor geometry");
+    if (!model && !filter) throw std::invalid_argument("Denoiser needs a model or a filter");
     if (config.batch_size == 0) config.batch_size = 1;
-    const ModelSpec& spec = model->spec();
-    window = {spec.L, spec.T_us, spec.N_max};
-    threshold = config.threshold >= 0 ? config.threshold : spec.threshold;
-    // One event at a time has nothing to split: sequential mode defaults to a single shard.
-    shard_count = config.shards > 0 ? config.shards : config.mode == Mode::sequential ? 1 : std::max(1, config.threads);
-    const ShardLayout layout{shard_count, std::max(1, config.tile_width)};
-    const std::size_t graph_batch = config.mode == Mode::sequential ? 1 : config.batch_size;
-    for (int s = 0; s < shard_count; ++s)
-      shards.push_back(std::make_unique<ShardStage>(config.geometry, window, layout, s, graph_batch));
+    if (filter) {
+      // A rule filter's state is one per-pixel history read in stream order: one serial node.
+      shard_count = 1;
+    } else {
+      const ModelSpec& spec = model->spec();
+      window = {spec.L, spec.T_us, spec.N_max};
+      threshold = config.threshold >= 0 ? config.threshold : spec.threshold;
+      // One event at a time has nothing to split: sequential mode defaults to a single shard.
+      shard_count = config.shards > 0 ? config.shards : config.mode == Mode::sequential ? 1 : std::max(1, config.threads);
+      const ShardLayout layout{shard_count, std::max(1, config.tile_width)};
+      const std::size_t graph_batch = config.mode == Mode::sequential ? 1 : config.batch_size;
+      for (int s = 0; s < shard_count; ++s)
+        shards.push_back(std::make_unique<ShardStage>(config.geometry, window, layout, s, graph_batch));
+    }
     arena.execute([&] { build_graph(); });
     if (config.mode == Mode::batch && config.batch_size > 1)
       deadline_watch = std::jthread([this](std::stop_token stop) { watch_deadline(stop); });
@@ -104,6 +113,20 @@ struct Denoiser::Impl {
     graph = std::make_unique<flow::graph>();
     entry = std::make_unique<flow::broadcast_node<WorkChunkPtr>>(*graph);
     const auto by_seq = [](const WorkChunkPtr& c) { return static_cast<std::size_t>(c->seq); };
+    output_order = std::make_unique<flow::sequencer_node<WorkChunkPtr>>(*graph, by_seq);
+    deliver = std::make_unique<flow::function_node<WorkChunkPtr>>(*graph, flow::serial, [this](const WorkChunkPtr& c) { finish(c); });
+    flow::make_edge(*output_order, *deliver);
+    if (filter) {
+      shard_order.push_back(std::make_unique<flow::sequencer_node<WorkChunkPtr>>(*graph, by_seq));
+      filter_node = std::make_unique<flow::function_node<WorkChunkPtr, WorkChunkPtr>>(*graph, flow::serial, [this](const WorkChunkPtr& c) {
+        filter->decide(c->events, c->decisions);
+        return c;
+      });
+      flow::make_edge(*entry, *shard_order.back());
+      flow::make_edge(*shard_order.back(), *filter_node);
+      flow::make_edge(*filter_node, *output_order);
+      return;
+    }
     inference = std::make_unique<flow::function_node<ShardBatchesPtr, ShardBatchesPtr>>(
         *graph, flow::unlimited, [this](ShardBatchesPtr part) {
           std::vector<float> p;
@@ -134,11 +157,8 @@ struct Denoiser::Impl {
       parts_arrived.erase(seq);
       std::get<0>(ports).try_put(part->chunk);
     });
-    output_order = std::make_unique<flow::sequencer_node<WorkChunkPtr>>(*graph, by_seq);
-    deliver = std::make_unique<flow::function_node<WorkChunkPtr>>(*graph, flow::serial, [this](const WorkChunkPtr& c) { finish(c); });
     flow::make_edge(*inference, *collect);
     flow::make_edge(flow::output_port<0>(*collect), *output_order);
-    flow::make_edge(*output_order, *deliver);
   }
 
   void finish(const WorkChunkPtr& c) {
@@ -250,7 +270,9 @@ struct Denoiser::Impl {
 };
 
 Denoiser::Denoiser(std::shared_ptr<const GnnTransformer> model, DenoiserConfig config)
-    : impl_(std::make_unique<Impl>(std::move(model), config)) {}
+    : impl_(std::make_unique<Impl>(std::move(model), nullptr, config)) {}
+Denoiser::Denoiser(std::unique_ptr<EventFilter> filter, DenoiserConfig config)
+    : impl_(std::make_unique<Impl>(nullptr, std::move(filter), config)) {}
 
 Denoiser::~Denoiser() {
   if (impl_) impl_->flush();  // a partial batch still gets its decisions

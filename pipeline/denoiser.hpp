@@ -29,6 +29,8 @@
 
 namespace evd {
 
+class EventFilter;
+
 enum class Mode { batch, sequential };
 
 struct DenoiserConfig {
@@ -57,6 +59,9 @@ class Denoiser {
   using Callback = std::function<void(std::span<const Event>, std::span<const Decision>)>;
 
   Denoiser(std::shared_ptr<const GnnTransformer> model, DenoiserConfig config);
+  // A classical filter instead of the model (stages/filters/event_filter.hpp): the same API,
+  // modes and ordering; the filter runs as one serial node (its state is one per-pixel history).
+  Denoiser(std::unique_ptr<EventFilter> filter, DenoiserConfig config);
   ~Denoiser();
   Denoiser(const Denoiser&) = delete;
   Denoiser& operator=(const Denoiser&) = delete;

@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "pipeline/denoiser.hpp"
+#include "stages/filters/event_filter.hpp"
 #include "stages/graph_builder.hpp"
 #include "tests/stages/brute_force.hpp"
 #include "tests/support.hpp"
@@ -98,6 +99,34 @@ TEST(Denoiser, CallbackDeliversInInputOrderAndCountsInvalidEvents) {
   EXPECT_EQ(seen, events);
   EXPECT_EQ(invalid, 2u);
   EXPECT_EQ(d.counts().invalid, 2u);
+}
+
+// A classical filter through the pipeline decides exactly as the filter run directly, in every
+// mode, batch size and thread count.
+TEST(Denoiser, FiltersThroughThePipelineDecideAsTheFilterAlone) {
+  const Geometry g{48, 32};
+  const auto events = test::crowded_stream(g, 3000, 31);
+  for (const std::string spec : {"stcf:k=2,dt=2000", "refractory:period=300,baf:dt=800", "yang"}) {
+    std::vector<Decision> direct(events.size());
+    make_filter(spec, g)->decide(events, direct);
+    for (const auto& [mode, batch, threads] : {std::tuple{Mode::batch, 256, 2}, std::tuple{Mode::batch, 7, 1}, std::tuple{Mode::sequential, 1, 2}}) {
+      DenoiserConfig c;
+      c.geometry = g;
+      c.mode = mode;
+      c.batch_size = static_cast<std::size_t>(batch);
+      c.threads = threads;
+      Denoiser d(make_filter(spec, g), c);
+      std::vector<Decision> out;
+      for (std::size_t i = 0; i < events.size(); i += 333) d.push(std::span<const Event>(events.data() + i, std::min<std::size_t>(333, events.size() - i)));
+      d.flush();
+      d.pull(out);
+      ASSERT_EQ(out.size(), events.size()) << spec;
+      for (std::size_t i = 0; i < events.size(); ++i) {
+        ASSERT_EQ(out[i].keep, direct[i].keep) << spec << " batch " << batch << " event " << i;
+        ASSERT_EQ(out[i].score, direct[i].score) << spec << " event " << i;
+      }
+    }
+  }
 }
 
 // A source that goes quiet: its partial batch is sent once its oldest event is `deadline` old,
