@@ -30,7 +30,9 @@ template <class T>
 void write_array(const std::string& path, hid_t group, const char* name, hid_t type, const std::vector<T>& data, hsize_t rows, hsize_t cols) {
   const hsize_t dims[2] = {rows, cols};
   Id space(H5Screate_simple(cols ? 2 : 1, dims, nullptr), H5Sclose);
-  Id set(H5Dcreate2(group, name, type, space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Dclose);
+  Id plist(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
+  H5Pset_obj_track_times(plist.get(), false);  // no wall-clock stamps: the same samples, the same bytes
+  Id set(H5Dcreate2(group, name, type, space.get(), H5P_DEFAULT, plist.get(), H5P_DEFAULT), H5Dclose);
   if (!set.ok() || (rows > 0 && H5Dwrite(set.get(), type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()) < 0))
     throw FormatError(path, 0, std::string("cannot write /samples/") + name);
 }
@@ -73,7 +75,9 @@ void write_graph_samples(const std::string& path, const GraphSamples& s) {
     throw FormatError(path, 0, "graph samples of inconsistent sizes");
   Id file(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
   if (!file.ok()) throw FormatError(path, 0, "cannot create the HDF5 file");
-  Id group(H5Gcreate2(file.get(), "samples", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
+  Id group_plist(H5Pcreate(H5P_GROUP_CREATE), H5Pclose);
+  H5Pset_obj_track_times(group_plist.get(), false);
+  Id group(H5Gcreate2(file.get(), "samples", H5P_DEFAULT, group_plist.get(), H5P_DEFAULT), H5Gclose);
   write_array(path, group.get(), "x", H5T_NATIVE_FLOAT, s.x, n, k);
   write_array(path, group.get(), "y", H5T_NATIVE_FLOAT, s.y, n, k);
   write_array(path, group.get(), "t", H5T_NATIVE_FLOAT, s.t, n, k);

@@ -183,7 +183,9 @@ class Hdf5Writer final : public EventWriter {
     silence_hdf5_errors();
     file_ = Handle(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
     if (!file_.valid()) throw FormatError(path, 0, "cannot create HDF5 file");
-    group_ = Handle(H5Gcreate2(file_.get(), "events", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
+    Handle group_plist(H5Pcreate(H5P_GROUP_CREATE), H5Pclose);
+    H5Pset_obj_track_times(group_plist.get(), false);
+    group_ = Handle(H5Gcreate2(file_.get(), "events", H5P_DEFAULT, group_plist.get(), H5P_DEFAULT), H5Gclose);
     write_attribute("width", geometry_.width);
     write_attribute("height", geometry_.height);
     x_ = create_column(group_.get(), "x", H5T_STD_U16LE);
@@ -238,7 +240,9 @@ class Hdf5Writer final : public EventWriter {
   void close() override {
     if (!file_.valid()) return;
     Handle space(H5Screate(H5S_SCALAR), H5Sclose);
-    Handle d(H5Dcreate2(file_.get(), "t_offset", H5T_STD_I64LE, space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Dclose);
+    Handle untimed(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
+    H5Pset_obj_track_times(untimed.get(), false);
+    Handle d(H5Dcreate2(file_.get(), "t_offset", H5T_STD_I64LE, space.get(), H5P_DEFAULT, untimed.get(), H5P_DEFAULT), H5Dclose);
     if (!d.valid() || H5Dwrite(d.get(), H5T_NATIVE_INT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, &t_offset_) < 0)
       throw FormatError(path_, 0, "cannot write /t_offset");
     d = Handle();
@@ -256,6 +260,7 @@ class Hdf5Writer final : public EventWriter {
     H5Pset_chunk(plist.get(), 1, &chunk);
     H5Pset_shuffle(plist.get());
     H5Pset_deflate(plist.get(), 4);
+    H5Pset_obj_track_times(plist.get(), false);  // HDF5 stamps objects with the wall clock otherwise: same input, different bytes
     Handle d(H5Dcreate2(loc, name, file_type, space.get(), H5P_DEFAULT, plist.get(), H5P_DEFAULT), H5Dclose);
     if (!d.valid()) throw FormatError(path_, 0, std::string("cannot create dataset ") + name);
     return d;

@@ -3,6 +3,9 @@
 // events lie on the scene's moving edges; bad settings are refused.
 #include <gtest/gtest.h>
 
+#include <chrono>
+#include <thread>
+
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
@@ -115,6 +118,7 @@ TEST(DvsSimulator, CommandWritesTheSameBytesAndItsFrames) {
   test::ScratchDir dir;
   const std::string args = " --light 5 --duration 0.2 --geometry 64x48 --frame-rate 20 --seed 7";
   ASSERT_EQ(run_cli("simulate " + dir.file("a.h5") + args), 0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(1100));  // in another second: no wall-clock stamp may differ
   ASSERT_EQ(run_cli("simulate " + dir.file("b.h5") + args), 0);
   EXPECT_EQ(test::read_bytes(dir.file("a.h5")), test::read_bytes(dir.file("b.h5")));
   std::ifstream index(dir.file("a.h5.frames/index.csv"));

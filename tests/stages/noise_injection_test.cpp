@@ -3,6 +3,9 @@
 // 1, time order, and the same output for the same seed however the input is chunked.
 #include <gtest/gtest.h>
 
+#include <chrono>
+#include <thread>
+
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -168,6 +171,7 @@ TEST(NoiseInjection, CommandOnARealRecordingIsReproducible) {
   test::ScratchDir dir;
   const std::string args = " --shot-rate 5 --leak-rate 0.2 --hot-pixels 3 --seed 4";
   ASSERT_EQ(run_cli("inject " + demo + " " + dir.file("a.h5") + args), 0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(1100));  // in another second: no wall-clock stamp may differ
   ASSERT_EQ(run_cli("inject " + demo + " " + dir.file("b.h5") + args), 0);
   EXPECT_EQ(test::read_bytes(dir.file("a.h5")), test::read_bytes(dir.file("b.h5")));
   const EventChunk original = read_all(demo), injected = read_all(dir.file("a.h5"));
