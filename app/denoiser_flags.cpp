@@ -53,8 +53,4 @@ DenoiserConfig DenoiserFlags::config(const Geometry& geometry) const {
   return c;
 }
 
-std::unique_ptr<Denoiser> DenoiserFlags::make(const Geometry& geometry) const {
-  return make(geometry, load_model());
-}
-
 }  // namespace evd::app

@@ -29,7 +29,6 @@ struct DenoiserFlags {
   // What decides: "model FILE (7Q, 2 layers, ...)" or the filter with its parameters.
   std::string describe(const Geometry& geometry, const std::shared_ptr<const GnnTransformer>& model) const;
   DenoiserConfig config(const Geometry& geometry) const;
-  std::unique_ptr<Denoiser> make(const Geometry& geometry) const;
 };
 
 }  // namespace evd::app

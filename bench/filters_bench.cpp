@@ -3,25 +3,12 @@
 // Run: build/bench/evdenoise_bench_filters
 #include <benchmark/benchmark.h>
 
-#include <filesystem>
-
-#include "io/reader.hpp"
+#include "bench/demo_recording.hpp"
 #include "stages/filters/event_filter.hpp"
-#include "stages/synthetic_scene.hpp"
 
 namespace {
 
-const std::vector<evd::Event>& recording() {
-  static const std::vector<evd::Event> events = [] {
-    const std::filesystem::path demo = std::filesystem::path(EVD_SHARED_DATA_DIR) / "emlb-demo-davis346/demo-01.aedat4";
-    if (std::filesystem::exists(demo)) return evd::read_all(demo.string()).events;
-    evd::SyntheticScene scene({});
-    evd::EventChunk all, c;
-    while (scene.next(c)) all.append(c);
-    return all.events;
-  }();
-  return events;
-}
+const std::vector<evd::Event>& recording() { return evd::bench::demo_recording(); }
 
 void BM_Filter(benchmark::State& state, const char* spec) {
   const auto& events = recording();

@@ -3,27 +3,15 @@
 // Run: build/bench/evdenoise_bench_stages
 #include <benchmark/benchmark.h>
 
-#include <filesystem>
+#include "bench/demo_recording.hpp"
 
-#include "io/reader.hpp"
 #include "model/gnn_transformer.hpp"
 #include "stages/graph_builder.hpp"
 #include "stages/shard_stage.hpp"
-#include "stages/synthetic_scene.hpp"
 
 namespace {
 
-const std::vector<evd::Event>& recording() {
-  static const std::vector<evd::Event> events = [] {
-    const std::filesystem::path demo = std::filesystem::path(EVD_SHARED_DATA_DIR) / "emlb-demo-davis346/demo-01.aedat4";
-    if (std::filesystem::exists(demo)) return evd::read_all(demo.string()).events;
-    evd::SyntheticScene scene({});
-    evd::EventChunk all, c;
-    while (scene.next(c)) all.append(c);
-    return all.events;
-  }();
-  return events;
-}
+const std::vector<evd::Event>& recording() { return evd::bench::demo_recording(); }
 
 const evd::Geometry kGeometry{346, 260};
 const evd::Window kWindow{2, 50'000, 10};
