@@ -38,5 +38,31 @@ BENCHMARK_CAPTURE(BM_Filter, refractory, "refractory")->Unit(benchmark::kMillise
 BENCHMARK_CAPTURE(BM_Filter, hotpixel, "hotpixel")->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Filter, hotpixel_stcf, "hotpixel,stcf")->Unit(benchmark::kMillisecond);
 
+// The floor a 3x3 timestamp filter can reach here: a bare loop with no score, no validity check
+// and no time base, measured in the same run so that BAF and NNb can be read as a ratio to it.
+void BM_BareTimestampLoop(benchmark::State& state) {
+  const auto& events = recording();
+  constexpr int kStride = 348;
+  std::vector<std::uint8_t> keep(events.size());
+  for (auto _ : state) {
+    state.PauseTiming();
+    std::vector<std::int32_t> last(kStride * 262, -(1 << 30));
+    state.ResumeTiming();
+    for (std::size_t i = 0; i < events.size(); ++i) {
+      const auto& e = events[i];
+      std::int32_t* at = last.data() + (e.y + 1) * kStride + e.x + 1;
+      const auto now = static_cast<std::int32_t>(e.t);
+      int support = 0;
+      for (const int off : {-kStride - 1, -kStride, -kStride + 1, -1, 1, kStride - 1, kStride, kStride + 1})
+        support += now - at[off] < 2000;
+      keep[i] = support > 0;
+      *at = now;
+    }
+    benchmark::DoNotOptimize(keep.data());
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(events.size() * state.iterations()));
+}
+BENCHMARK(BM_BareTimestampLoop)->Unit(benchmark::kMillisecond);
+
 }  // namespace
 BENCHMARK_MAIN();

@@ -7,55 +7,83 @@
 namespace evd {
 
 namespace {
-constexpr std::int64_t kNever = std::numeric_limits<std::int64_t>::min() / 2;  // t - kNever never underflows
+constexpr std::int32_t kNever = std::numeric_limits<std::int32_t>::min() / 2;  // -2^30
+constexpr std::int64_t kRange = std::int64_t{1} << 30;  // offsets of event times stay in [0, kRange)
 }
 
 NeighbourSupportFilter::NeighbourSupportFilter(const Geometry& geometry, const NeighbourSupportParams& params)
     : geometry_(geometry), params_(params) {
   if (params.radius < 1 || params.radius > 7) throw std::invalid_argument(params.name + ": radius must be 1..7");
-  if (params.dt_us < 1) throw std::invalid_argument(params.name + ": dt must be at least 1 us");
+  // Below 2^30 us a "never" cell (offset -2^30) can never be within dt of an offset >= 0.
+  if (params.dt_us < 1 || params.dt_us >= kRange)
+    throw std::invalid_argument(params.name + ": dt must be 1 us .. " + std::to_string(kRange - 1) + " us");
   const int square = (2 * params.radius + 1) * (2 * params.radius + 1) - 1;
   if (params.min_support < 1 || params.min_support > square)
     throw std::invalid_argument(params.name + ": k must be 1.." + std::to_string(square));
   const int r = params.radius;
   stride_ = static_cast<std::size_t>(geometry.width + 2 * r);
   const std::size_t cells = stride_ * static_cast<std::size_t>(geometry.height + 2 * r);
-  any_.assign(cells, kNever);
-  by_polarity_[0].assign(cells, kNever);
-  by_polarity_[1].assign(cells, kNever);
+  (params.same_polarity ? by_polarity_[0] : any_).assign(cells, kNever);
+  if (params.same_polarity) by_polarity_[1].assign(cells, kNever);
   for (int dy = -r; dy <= r; ++dy)
     for (int dx = -r; dx <= r; ++dx)
       if (dx != 0 || dy != 0) offsets_.push_back(static_cast<std::ptrdiff_t>(dy) * static_cast<std::ptrdiff_t>(stride_) + dx);
 }
 
-std::size_t NeighbourSupportFilter::slot(const Event& e) const {
+inline std::size_t NeighbourSupportFilter::slot(const Event& e) const {
   const auto r = static_cast<std::size_t>(params_.radius);
   return (static_cast<std::size_t>(e.y) + r) * stride_ + static_cast<std::size_t>(e.x) + r;
 }
 
-void NeighbourSupportFilter::decide(std::span<const Event> events, std::span<Decision> out) {
-  const auto square = static_cast<float>(offsets_.size());
-  const std::int64_t dt = params_.dt_us;
+inline std::int32_t NeighbourSupportFilter::offset_of(std::int64_t t) {
+  if (t - base_us_ < 0 || t - base_us_ >= kRange) [[unlikely]] move_base(t);
+  return static_cast<std::int32_t>(t - base_us_);
+}
+
+// Puts t in the middle of the range, so that neither a long stream nor a step back in time
+// moves the base again soon; cells keep their times, clamped to the range, and "never" stays.
+void NeighbourSupportFilter::move_base(std::int64_t t) {
+  const std::int64_t new_base = t - kRange / 2;
+  const std::int64_t shift = base_us_ - new_base;
+  for (std::vector<std::int32_t>* grid : {&any_, &by_polarity_[0], &by_polarity_[1]})
+    for (std::int32_t& cell : *grid)
+      if (cell != kNever) cell = static_cast<std::int32_t>(std::clamp<std::int64_t>(cell + shift, kNever, kRange));
+  base_us_ = new_base;
+}
+
+template <bool kSamePolarity, bool k3x3>
+void NeighbourSupportFilter::run(std::span<const Event> events, std::span<Decision> out) {
+  const float per_supporter = 1.f / static_cast<float>(offsets_.size());  // a division per event costs a tenth of the filter
+  const auto dt = static_cast<std::int32_t>(params_.dt_us);
+  const auto s = static_cast<std::ptrdiff_t>(stride_);
   for (std::size_t i = 0; i < events.size(); ++i) {
     const Event& e = events[i];
-    if (!geometry_.contains(e.x, e.y)) {
+    if (!geometry_.contains(e.x, e.y)) [[unlikely]] {
       out[i] = Decision{0.f, 0, 0};
       continue;
     }
-    const std::size_t at = slot(e);
-    std::vector<std::int64_t>& grid = params_.same_polarity ? by_polarity_[e.p & 1] : any_;
-    const std::int64_t* last = grid.data() + at;
+    const std::int32_t now = offset_of(e.t);
+    std::int32_t* const at = (kSamePolarity ? by_polarity_[e.p & 1] : any_).data() + slot(e);
     int support = 0;
-    if (offsets_.size() == 8) {  // 3x3, the common case: a fixed, unrolled set of loads
-      const std::ptrdiff_t s = static_cast<std::ptrdiff_t>(stride_);
-      const std::ptrdiff_t near[8] = {-s - 1, -s, -s + 1, -1, 1, s - 1, s, s + 1};
-      for (const std::ptrdiff_t off : near) support += e.t - last[off] < dt;
+    if constexpr (k3x3) {  // the common case: three rows of fixed loads, no loop
+      const std::int32_t* up = at - s;
+      const std::int32_t* down = at + s;
+      support = (now - up[-1] < dt) + (now - up[0] < dt) + (now - up[1] < dt) + (now - at[-1] < dt) +
+                (now - at[1] < dt) + (now - down[-1] < dt) + (now - down[0] < dt) + (now - down[1] < dt);
     } else {
-      for (const std::ptrdiff_t off : offsets_) support += e.t - last[off] < dt;
+      for (const std::ptrdiff_t off : offsets_) support += now - at[off] < dt;
     }
-    out[i] = Decision{static_cast<float>(support) / square, static_cast<std::uint8_t>(support >= params_.min_support), 1};
-    grid[at] = e.t;
+    out[i] = Decision{static_cast<float>(support) * per_supporter, static_cast<std::uint8_t>(support >= params_.min_support), 1};
+    *at = now;
   }
+}
+
+void NeighbourSupportFilter::decide(std::span<const Event> events, std::span<Decision> out) {
+  const bool small = params_.radius == 1;
+  if (params_.same_polarity)
+    small ? run<true, true>(events, out) : run<true, false>(events, out);
+  else
+    small ? run<false, true>(events, out) : run<false, false>(events, out);
 }
 
 std::string NeighbourSupportFilter::describe() const {

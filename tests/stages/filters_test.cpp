@@ -33,6 +33,22 @@ TEST(Filters, BafTimeWindowIsStrict) {
   EXPECT_EQ(keeps("baf", {ev(0, 4, 4), ev(10, 4, 4)}), (std::vector<int>{0, 0}));   // own pixel: no support
 }
 
+TEST(Filters, NeighbourTimesSurviveTheMovingTimeBase) {
+  // The grids hold 32-bit offsets from a base that moves when a time strays 2^30 us from it.
+  const std::int64_t far = std::int64_t{1} << 40;  // 12.7 days in
+  EXPECT_EQ(keeps("baf:dt=1000", {ev(far, 4, 4), ev(far + 999, 5, 4)}), (std::vector<int>{0, 1}));
+  EXPECT_EQ(keeps("baf:dt=1000", {ev(far, 4, 4), ev(far + 1000, 5, 4)}), (std::vector<int>{0, 0}));
+  // A supporter just before the base moves still supports just after it.
+  const std::int64_t edge = (std::int64_t{1} << 30) - 1;
+  EXPECT_EQ(keeps("baf:dt=1000", {ev(edge - 10, 4, 4), ev(edge + 10, 5, 4)}), (std::vector<int>{0, 1}));
+  // Long silence: a neighbour 2^31 us ago does not support, however the offsets were clamped.
+  EXPECT_EQ(keeps("baf:dt=1000", {ev(0, 4, 4), ev(std::int64_t{1} << 31, 5, 4)}), (std::vector<int>{0, 0}));
+  // A step back in time (invalid input the filter still has to survive): the later neighbour
+  // counts as recent, as t - t_past < dt holds for any negative difference.
+  EXPECT_EQ(keeps("baf:dt=1000", {ev(far, 4, 4), ev(5, 5, 4)}), (std::vector<int>{0, 1}));
+  EXPECT_EQ(keeps("stcf:k=1,dt=1000", {ev(far, 4, 4), ev(far + 10, 5, 4, 1), ev(far + 20, 6, 4, 1)}), (std::vector<int>{0, 1, 1}));
+}
+
 TEST(Filters, NeighbourhoodsReachTheLastRowAndColumnAndNoFurther) {
   // Corners: (9,7) supported by (8,6) and (9,6); (0,0) by (1,1).
   EXPECT_EQ(keeps("nnb", {ev(0, 8, 6), ev(10, 9, 7)}), (std::vector<int>{0, 1}));
