@@ -55,6 +55,7 @@ find_package(PNG REQUIRED)
 find_package(ZLIB REQUIRED)
 pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
 pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)  # charts as PNG
 find_path(CONCURRENTQUEUE_INCLUDE_DIR concurrentqueue/concurrentqueue.h REQUIRED)
 find_program(FLATC flatc REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)

@@ -20,5 +20,6 @@ Runner add_render_command(CLI::App& app);
 Runner add_simulate_command(CLI::App& app);
 Runner add_label_command(CLI::App& app);
 Runner add_dataset_command(CLI::App& app);
+Runner add_eval_command(CLI::App& app);
 
 }  // namespace evd::app

@@ -33,6 +33,7 @@ int main(int argc, char** argv) {
   add(evd::app::add_simulate_command);
   add(evd::app::add_label_command);
   add(evd::app::add_dataset_command);
+  add(evd::app::add_eval_command);
 
   CLI11_PARSE(app, argc, argv);
   if (verbose) spdlog::set_level(spdlog::level::debug);

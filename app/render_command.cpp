@@ -89,13 +89,9 @@ Runner add_render_command(CLI::App& app) {
         // caught wherever it departs from it.
         const bool keep = decisions ? decisions->keep(index, e) : false;
         if (e.t < begin || e.t >= end) continue;
-        const bool real = a->labels && chunk.labels[i] == kReal;
-        EventClass c = e.p ? EventClass::on : EventClass::off;
-        if (a->labels && decisions) c = real ? (keep ? EventClass::real_kept : EventClass::real_removed) : (keep ? EventClass::noise_kept : EventClass::noise_removed);
-        else if (a->labels) c = real ? EventClass::real : EventClass::noise;
-        else if (decisions) c = keep ? EventClass::kept : EventClass::removed;
         events.push_back(e);
-        classes.push_back(c);
+        classes.push_back(event_class(e.p, a->labels ? std::optional<bool>(chunk.labels[i] == kReal) : std::nullopt,
+                                      decisions ? std::optional<bool>(keep) : std::nullopt));
       }
       if (any && !decisions && chunk.events.back().t >= end) break;
     }

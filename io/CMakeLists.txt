@@ -16,7 +16,7 @@ endforeach()
 add_custom_target(evdenoise_io_flatbuffers DEPENDS ${EVD_FBS_HEADERS})
 
 add_library(evdenoise_io STATIC
-  event.cpp error.cpp format.cpp reader.cpp writer.cpp summary.cpp picture.cpp frame_source.cpp graph_dataset.cpp
+  event.cpp error.cpp format.cpp reader.cpp writer.cpp summary.cpp picture.cpp chart.cpp frame_source.cpp graph_dataset.cpp
   detail/byte_source.cpp detail/file_sink.cpp detail/compression.cpp detail/mat5_guard.cpp
   formats/text.cpp formats/aedat2.cpp formats/libcaer.cpp formats/aedat4.cpp
   formats/prophesee.cpp formats/hdf5.cpp formats/mat.cpp)
@@ -27,5 +27,5 @@ target_include_directories(evdenoise_io
 target_link_libraries(evdenoise_io
   PUBLIC spdlog::spdlog
   PRIVATE flatbuffers::flatbuffers pugixml::pugixml PkgConfig::LZ4 zstd::libzstd_shared
-          ${HDF5_C_LIBRARIES} PkgConfig::MATIO PNG::PNG ZLIB::ZLIB nlohmann_json::nlohmann_json)
+          ${HDF5_C_LIBRARIES} PkgConfig::MATIO PkgConfig::CAIRO PNG::PNG ZLIB::ZLIB nlohmann_json::nlohmann_json)
 set_target_properties(evdenoise_io PROPERTIES POSITION_INDEPENDENT_CODE ON)

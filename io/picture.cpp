@@ -52,6 +52,13 @@ ApsFrame read_png_gray(const std::string& path) {
   return frame;
 }
 
+EventClass event_class(std::uint8_t polarity, std::optional<bool> real, std::optional<bool> kept) {
+  if (real && kept) return *real ? (*kept ? EventClass::real_kept : EventClass::real_removed) : (*kept ? EventClass::noise_kept : EventClass::noise_removed);
+  if (real) return *real ? EventClass::real : EventClass::noise;
+  if (kept) return *kept ? EventClass::kept : EventClass::removed;
+  return polarity ? EventClass::on : EventClass::off;
+}
+
 Rgb colour_of(EventClass c) {
   switch (c) {
     case EventClass::on: return {255, 255, 255};

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -36,6 +37,10 @@ enum class EventClass : std::uint8_t {
   real_kept, real_removed,      // labels and decisions: TP, FN
   noise_kept, noise_removed,    // FP, TN
 };
+// What is known of an event decides its class: labels and decisions give the confusion classes,
+// either alone its own pair, neither the polarity.
+EventClass event_class(std::uint8_t polarity, std::optional<bool> real, std::optional<bool> kept);
+
 struct Rgb {
   std::uint8_t r, g, b;
 };

@@ -14,6 +14,7 @@ packages=(
   libpugixml-dev libhdf5-dev libmatio-dev libpng-dev nlohmann-json3-dev
   hdf5-filter-plugin-blosc-serial  # DSEC files compress their HDF5 columns with Blosc
   libopencv-imgproc-dev libnanoflann-dev  # KoGTL: Canny edges, k-d tree for ICP
+  libcairo2-dev fonts-dejavu-core  # charts (ROC, SR/NR over time) drawn as PNG
 )
 
 missing=()

@@ -8,9 +8,10 @@
 
 namespace evd {
 
-std::vector<std::uint64_t> choose_balanced(const std::vector<std::uint8_t>& labels, std::size_t per_class, std::uint64_t seed) {
+std::vector<std::uint64_t> choose_balanced(const std::vector<std::uint8_t>& labels, std::size_t per_class, std::uint64_t seed,
+                                           std::uint64_t first) {
   std::vector<std::uint64_t> real, noise;
-  for (std::uint64_t i = 0; i < labels.size(); ++i) (labels[i] == kReal ? real : noise).push_back(i);
+  for (std::uint64_t i = first; i < labels.size(); ++i) (labels[i] == kReal ? real : noise).push_back(i);
   const std::size_t k = std::min({per_class, real.size(), noise.size()});
   std::mt19937_64 rng(seed);
   std::vector<std::uint64_t> chosen;

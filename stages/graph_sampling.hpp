@@ -12,9 +12,10 @@
 
 namespace evd {
 
-// Indices (ascending) of `per_class` real and `per_class` noise events, or of as many as the
-// smaller class has of each: the same seed, the same choice.
-std::vector<std::uint64_t> choose_balanced(const std::vector<std::uint8_t>& labels, std::size_t per_class, std::uint64_t seed);
+// Indices (ascending) of `per_class` real and `per_class` noise events from index `first` on, or
+// of as many as the smaller class has of each there: the same seed, the same choice.
+std::vector<std::uint64_t> choose_balanced(const std::vector<std::uint8_t>& labels, std::size_t per_class, std::uint64_t seed,
+                                           std::uint64_t first = 0);
 
 // Streams `reader` (a labelled stream, from its start) and appends the graphs of the `chosen`
 // events to `out` with their labels, scene number and split: a seeded `train_fraction` of the

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <stdexcept>
 
 namespace evd {
 
@@ -29,6 +30,17 @@ Measures measures(const Confusion& c) {
   m.out_snr = ratio(tp, fp);
   if (m.out_snr && *m.out_snr > 0) m.snr_db = 10 * std::log10(*m.out_snr);
   return m;
+}
+
+WindowedConfusion::WindowedConfusion(std::int64_t start_us, std::int64_t width_us) : start_us_(start_us), width_us_(width_us) {
+  if (width_us < 1) throw std::invalid_argument("windows must be at least 1 us wide");
+}
+
+void WindowedConfusion::add(std::int64_t t, bool real, bool kept) {
+  if (t < start_us_) return;
+  const auto k = static_cast<std::size_t>((t - start_us_) / width_us_);
+  if (k >= windows_.size()) windows_.resize(k + 1);
+  windows_[k].add(real, kept);
 }
 
 namespace {

@@ -35,6 +35,22 @@ struct Measures {
 };
 Measures measures(const Confusion& c);
 
+// Confusion per time window [start + k width, start + (k + 1) width), for the paper's
+// continuous-stream protocol (SR and NR every 10 ms, or 5 ms in low light). Events before the
+// start are not counted; windows no event fell in stay empty (their measures undefined).
+class WindowedConfusion {
+ public:
+  WindowedConfusion(std::int64_t start_us, std::int64_t width_us);
+  void add(std::int64_t t, bool real, bool kept);
+  const std::vector<Confusion>& windows() const { return windows_; }
+  std::int64_t start_us() const { return start_us_; }
+  std::int64_t width_us() const { return width_us_; }
+
+ private:
+  std::int64_t start_us_, width_us_;
+  std::vector<Confusion> windows_;
+};
+
 struct RocPoint {
   double fpr, tpr;
 };

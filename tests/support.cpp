@@ -1,5 +1,8 @@
 #include "tests/support.hpp"
 
+#include <sys/wait.h>
+
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <random>
@@ -80,6 +83,22 @@ std::string read_bytes(const std::string& path) {
 void write_bytes(const std::string& path, const std::string& bytes) {
   std::ofstream out(path, std::ios::binary);
   out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+}
+
+int run_cli(const std::string& args, std::string* output) {
+  const std::string command = std::string(EVD_CLI_PATH) + " " + args + " 2>/dev/null";
+  int status = 0;
+  if (!output) {
+    status = std::system((command + " > /dev/null").c_str());
+  } else {
+    std::FILE* pipe = popen(command.c_str(), "r");
+    if (!pipe) return -1;
+    output->clear();
+    char buf[4096];
+    for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, pipe)) > 0;) output->append(buf, n);
+    status = pclose(pipe);
+  }
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
 }  // namespace evd::test

@@ -38,6 +38,10 @@ std::string write_events(const std::string& path, const EventChunk& events, cons
                          Aedat4Compression compression = Aedat4Compression::lz4);
 void write_bytes(const std::string& path, const std::string& bytes);
 
+// Runs the evdenoise program with `args`; returns its exit status. With `output`, its standard
+// output is captured there (standard error is discarded either way).
+int run_cli(const std::string& args, std::string* output = nullptr);
+
 }  // namespace evd::test
 
 // Skips the current test, visibly, when a shared recording is absent.

@@ -1,5 +1,6 @@
 #include "stages/filters/event_filter.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <vector>
@@ -146,6 +147,28 @@ std::unique_ptr<EventFilter> make_filter(const std::string& spec, const Geometry
   for (const Spec& s : parse(spec)) filters.push_back(make_one(s, geometry));
   if (filters.size() == 1) return std::move(filters.front());
   return std::make_unique<FilterChain>(std::move(filters));
+}
+
+FilterSweep filter_sweep(const std::string& spec, const Geometry& geometry) {
+  // The filter's own account of its settings has every default filled in.
+  const Spec last = parse(make_filter(spec, geometry)->describe()).back();
+  FilterSweep sweep;
+  for (const char* key : {"dt", "period"})
+    if (last.params.count(key)) {
+      sweep.key = key;
+      break;
+    }
+  if (sweep.key.empty()) return sweep;
+  const double value = last.params.at(sweep.key);
+  for (const double factor : {1.0 / 16, 1.0 / 8, 1.0 / 4, 1.0 / 2, 1.0, 2.0, 4.0, 8.0, 16.0}) {
+    const double v = std::max(1.0, std::round(value * factor));
+    if (!sweep.values.empty() && v == sweep.values.back()) continue;
+    if (v >= static_cast<double>(kLongestFilterWindowUs)) break;
+    sweep.values.push_back(v);
+    // A later key=value overrides an earlier one in a spec, and belongs to the last filter.
+    sweep.specs.push_back(spec + "," + sweep.key + "=" + std::to_string(static_cast<std::int64_t>(v)));
+  }
+  return sweep;
 }
 
 }  // namespace evd

@@ -12,6 +12,7 @@
 #include <memory>
 #include <span>
 #include <string>
+#include <vector>
 
 #include "io/event.hpp"
 #include "stages/work_chunk.hpp"
@@ -25,6 +26,9 @@ class EventFilter {
   virtual std::string describe() const = 0;  // name and every parameter's value
 };
 
+// No time window of a filter (dt, period) may reach this: 2^30 us, about 18 minutes.
+constexpr std::int64_t kLongestFilterWindowUs = std::int64_t{1} << 30;
+
 // Parameters of a filter spec: "stcf:k=3,dt=2000". Unknown keys are an error.
 using FilterParams = std::map<std::string, double>;
 
@@ -34,5 +38,15 @@ using FilterParams = std::map<std::string, double>;
 // filter sees only what the ones before it kept. Throws std::invalid_argument naming the
 // unknown filter, key or bad value.
 std::unique_ptr<EventFilter> make_filter(const std::string& spec, const Geometry& geometry);
+
+// The settings a parameter-sweep ROC runs for a spec: its last filter's time parameter (dt, or
+// refractory's period) at 1/16 .. 16 times its value, each as a whole spec. Empty when the filter
+// has no such parameter (hotpixel: a learnt list has no threshold).
+struct FilterSweep {
+  std::string key;
+  std::vector<double> values;
+  std::vector<std::string> specs;
+};
+FilterSweep filter_sweep(const std::string& spec, const Geometry& geometry);
 
 }  // namespace evd

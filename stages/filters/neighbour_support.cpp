@@ -8,7 +8,7 @@ namespace evd {
 
 namespace {
 constexpr std::int32_t kNever = std::numeric_limits<std::int32_t>::min() / 2;  // -2^30
-constexpr std::int64_t kRange = std::int64_t{1} << 30;  // offsets of event times stay in [0, kRange)
+constexpr std::int64_t kRange = kLongestFilterWindowUs;  // offsets of event times stay in [0, kRange)
 }
 
 NeighbourSupportFilter::NeighbourSupportFilter(const Geometry& geometry, const NeighbourSupportParams& params)

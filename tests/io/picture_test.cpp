@@ -2,8 +2,12 @@
 // dimmed frame; PNG files carry the expected size; `evdenoise render` refuses what it cannot do.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+
 #include <cstdlib>
 
+#include "io/chart.hpp"
 #include "io/picture.hpp"
 #include "tests/support.hpp"
 
@@ -52,22 +56,43 @@ TEST(Picture, PngHeaderHasTheImageSize) {
   EXPECT_THROW(write_png(dir.file("no/such/dir.png"), image), FormatError);
 }
 
-int run_cli(const std::string& args) { return std::system((std::string(EVD_CLI_PATH) + " " + args + " > /dev/null 2>&1").c_str()); }
-
 TEST(Picture, RenderCommandOnARealRecording) {
   EVD_REQUIRE_SHARED(demo, "emlb-demo-davis346/demo-01.aedat4");
   test::ScratchDir dir;
-  ASSERT_EQ(run_cli("render " + demo + " " + dir.file("f.png") + " --frame --window 20"), 0);
+  ASSERT_EQ(test::run_cli("render " + demo + " " + dir.file("f.png") + " --frame --window 20"), 0);
   EXPECT_EQ(test::read_bytes(dir.file("f.png")).substr(1, 3), "PNG");
-  EXPECT_NE(run_cli("render " + demo + " " + dir.file("l.png") + " --labels"), 0);  // the recording has no labels
-  ASSERT_EQ(run_cli("inject " + demo + " " + dir.file("n.h5")), 0);
-  ASSERT_EQ(run_cli("render " + dir.file("n.h5") + " " + dir.file("n.png") + " --labels"), 0);
-  EXPECT_NE(run_cli("render " + dir.file("n.h5") + " " + dir.file("x.png") + " --frame"), 0);  // HDF5: no frames
+  EXPECT_NE(test::run_cli("render " + demo + " " + dir.file("l.png") + " --labels"), 0);  // the recording has no labels
+  ASSERT_EQ(test::run_cli("inject " + demo + " " + dir.file("n.h5")), 0);
+  ASSERT_EQ(test::run_cli("render " + dir.file("n.h5") + " " + dir.file("n.png") + " --labels"), 0);
+  EXPECT_NE(test::run_cli("render " + dir.file("n.h5") + " " + dir.file("x.png") + " --frame"), 0);  // HDF5: no frames
   // Decisions from `filter`, with the labels: the confusion classes; the wrong recording's decisions are refused.
-  ASSERT_EQ(run_cli("model init " + dir.file("m.safetensors")), 0);
-  ASSERT_EQ(run_cli("filter " + dir.file("n.h5") + " " + dir.file("k.h5") + " --model " + dir.file("m.safetensors") + " --decisions " + dir.file("d.txt")), 0);
-  EXPECT_EQ(run_cli("render " + dir.file("n.h5") + " " + dir.file("c.png") + " --labels --decisions " + dir.file("d.txt")), 0);
-  EXPECT_NE(run_cli("render " + demo + " " + dir.file("w.png") + " --decisions " + dir.file("d.txt")), 0);
+  ASSERT_EQ(test::run_cli("model init " + dir.file("m.safetensors")), 0);
+  ASSERT_EQ(test::run_cli("filter " + dir.file("n.h5") + " " + dir.file("k.h5") + " --model " + dir.file("m.safetensors") + " --decisions " + dir.file("d.txt")), 0);
+  EXPECT_EQ(test::run_cli("render " + dir.file("n.h5") + " " + dir.file("c.png") + " --labels --decisions " + dir.file("d.txt")), 0);
+  EXPECT_NE(test::run_cli("render " + demo + " " + dir.file("w.png") + " --decisions " + dir.file("d.txt")), 0);
+}
+
+TEST(Chart, WritesStackedChartsAsPngAndRefusesAnUnwritablePath) {
+  test::ScratchDir dir;
+  Chart roc{"ROC", "FPR", "TPR", 0.0, 1.0, 0.0, 1.0, true, {{"a", {0, 0.2, 1}, {0, 0.8, 1}, false, true}}};
+  Chart gaps{"gaps", "t", "y", std::nullopt, std::nullopt, std::nullopt, std::nullopt, false,
+             {{"b", {0, 1, 2, 3}, {0.5, std::nan(""), 0.25, 0.75}, true, false}}};  // a NaN breaks the line
+  write_charts_png(dir.file("c.png"), {roc, gaps}, 640, 300);
+  const ApsFrame png = read_png_gray(dir.file("c.png"));
+  EXPECT_EQ(png.width, 640);
+  EXPECT_EQ(png.height, 600);
+  // Something was drawn: the picture is not one flat colour.
+  EXPECT_NE(*std::min_element(png.pixels.begin(), png.pixels.end()), *std::max_element(png.pixels.begin(), png.pixels.end()));
+  EXPECT_THROW(write_charts_png(dir.file("no/such/dir.png"), {roc}), FormatError);
+}
+
+TEST(Picture, AnEventsClassFollowsWhatIsKnownOfIt) {
+  EXPECT_EQ(event_class(1, std::nullopt, std::nullopt), EventClass::on);
+  EXPECT_EQ(event_class(0, std::nullopt, std::nullopt), EventClass::off);
+  EXPECT_EQ(event_class(1, true, std::nullopt), EventClass::real);
+  EXPECT_EQ(event_class(1, std::nullopt, false), EventClass::removed);
+  EXPECT_EQ(event_class(1, true, false), EventClass::real_removed);
+  EXPECT_EQ(event_class(0, false, true), EventClass::noise_kept);
 }
 
 }  // namespace

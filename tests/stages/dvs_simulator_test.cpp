@@ -112,14 +112,12 @@ TEST(DvsSimulator, RefusesUnknownLightAndTooSmallTextures) {
   EXPECT_THROW(DvsSimulator{c}, std::invalid_argument);
 }
 
-int run_cli(const std::string& args) { return std::system((std::string(EVD_CLI_PATH) + " " + args + " > /dev/null 2>&1").c_str()); }
-
 TEST(DvsSimulator, CommandWritesTheSameBytesAndItsFrames) {
   test::ScratchDir dir;
   const std::string args = " --light 5 --duration 0.2 --geometry 64x48 --frame-rate 20 --seed 7";
-  ASSERT_EQ(run_cli("simulate " + dir.file("a.h5") + args), 0);
+  ASSERT_EQ(test::run_cli("simulate " + dir.file("a.h5") + args), 0);
   std::this_thread::sleep_for(std::chrono::milliseconds(1100));  // in another second: no wall-clock stamp may differ
-  ASSERT_EQ(run_cli("simulate " + dir.file("b.h5") + args), 0);
+  ASSERT_EQ(test::run_cli("simulate " + dir.file("b.h5") + args), 0);
   EXPECT_EQ(test::read_bytes(dir.file("a.h5")), test::read_bytes(dir.file("b.h5")));
   std::ifstream index(dir.file("a.h5.frames/index.csv"));
   std::string line;
@@ -127,9 +125,9 @@ TEST(DvsSimulator, CommandWritesTheSameBytesAndItsFrames) {
   while (std::getline(index, line)) ++lines;
   EXPECT_EQ(lines, 1 + 4);  // header + 20 Hz for 0.2 s
   EXPECT_EQ(test::read_bytes(dir.file("a.h5.frames/000003.png")).substr(1, 3), "PNG");
-  EXPECT_NE(run_cli("simulate " + dir.file("c.h5") + " --light 0"), 0);
-  EXPECT_NE(run_cli("simulate " + dir.file("d.aedat4")), 0);  // no labels in AEDAT 4.0
-  EXPECT_NE(run_cli("simulate " + dir.file("e.h5") + " --texture " + dir.file("a.h5")), 0);  // not a recording with frames
+  EXPECT_NE(test::run_cli("simulate " + dir.file("c.h5") + " --light 0"), 0);
+  EXPECT_NE(test::run_cli("simulate " + dir.file("d.aedat4")), 0);  // no labels in AEDAT 4.0
+  EXPECT_NE(test::run_cli("simulate " + dir.file("e.h5") + " --texture " + dir.file("a.h5")), 0);  // not a recording with frames
 }
 
 }  // namespace

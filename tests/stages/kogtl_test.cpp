@@ -117,12 +117,10 @@ TEST(Kogtl, RefusesMissingOrMisSizedFrames) {
   EXPECT_THROW(KogtlLabeller(kG, {small}, KogtlConfig{}), std::invalid_argument);
 }
 
-int run_cli(const std::string& args) { return std::system((std::string(EVD_CLI_PATH) + " " + args + " > /dev/null 2>&1").c_str()); }
-
 TEST(Kogtl, CommandOnRealRecordingsWithFramesAndWithout) {
   EVD_REQUIRE_SHARED(demo, "emlb-demo-davis346/demo-01.aedat4");
   test::ScratchDir dir;
-  ASSERT_EQ(run_cli("label kogtl " + demo + " " + dir.file("k.h5")), 0);
+  ASSERT_EQ(test::run_cli("label kogtl " + demo + " " + dir.file("k.h5")), 0);
   const EventChunk labelled = read_all(dir.file("k.h5")), original = read_all(demo);
   ASSERT_TRUE(labelled.has_labels());
   EXPECT_EQ(labelled.events, original.events);
@@ -130,7 +128,7 @@ TEST(Kogtl, CommandOnRealRecordingsWithFramesAndWithout) {
   for (auto l : labelled.labels) real += l == kReal;
   EXPECT_GT(real, labelled.size() / 10);
   EXPECT_LT(real, labelled.size());
-  EXPECT_NE(run_cli("label kogtl " + dir.file("k.h5") + " " + dir.file("x.h5")), 0);  // HDF5 without frames
+  EXPECT_NE(test::run_cli("label kogtl " + dir.file("k.h5") + " " + dir.file("x.h5")), 0);  // HDF5 without frames
 }
 
 }  // namespace

@@ -109,5 +109,22 @@ TEST(Metrics, EsrRewardsStructure) {
   EXPECT_FALSE(esr(std::span<const Event>(uniform.data(), 29999), g));
 }
 
+TEST(Metrics, WindowedConfusionCountsEachEventInItsWindow) {
+  WindowedConfusion w(1000, 10);
+  w.add(999, true, true);    // before the start: not counted
+  w.add(1000, true, true);   // window 0, first microsecond
+  w.add(1009, false, true);  // window 0, last microsecond
+  w.add(1010, false, false); // window 1
+  w.add(1035, true, false);  // window 3; window 2 stays empty
+  ASSERT_EQ(w.windows().size(), 4u);
+  EXPECT_EQ(w.windows()[0].tp, 1u);
+  EXPECT_EQ(w.windows()[0].fp, 1u);
+  EXPECT_EQ(w.windows()[1].tn, 1u);
+  EXPECT_EQ(w.windows()[2].total(), 0u);
+  EXPECT_FALSE(measures(w.windows()[2]).sr);  // an empty window's SR is undefined, not 0
+  EXPECT_EQ(w.windows()[3].fn, 1u);
+  EXPECT_THROW(WindowedConfusion(0, 0), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace evd

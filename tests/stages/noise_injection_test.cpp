@@ -162,17 +162,15 @@ TEST(NoiseInjection, RefusesBadRatesAndKeepsExistingLabels) {
   EXPECT_EQ(out.labels[static_cast<std::size_t>(it - out.events.begin())], kNoise);
 }
 
-int run_cli(const std::string& args) { return std::system((std::string(EVD_CLI_PATH) + " " + args + " > /dev/null 2>&1").c_str()); }
-
 // `evdenoise inject` on the real DAVIS346 recording: the same seed gives the same bytes, every
 // recorded event is still there with label 1, and an output format without labels is refused.
 TEST(NoiseInjection, CommandOnARealRecordingIsReproducible) {
   EVD_REQUIRE_SHARED(demo, "emlb-demo-davis346/demo-01.aedat4");
   test::ScratchDir dir;
   const std::string args = " --shot-rate 5 --leak-rate 0.2 --hot-pixels 3 --seed 4";
-  ASSERT_EQ(run_cli("inject " + demo + " " + dir.file("a.h5") + args), 0);
+  ASSERT_EQ(test::run_cli("inject " + demo + " " + dir.file("a.h5") + args), 0);
   std::this_thread::sleep_for(std::chrono::milliseconds(1100));  // in another second: no wall-clock stamp may differ
-  ASSERT_EQ(run_cli("inject " + demo + " " + dir.file("b.h5") + args), 0);
+  ASSERT_EQ(test::run_cli("inject " + demo + " " + dir.file("b.h5") + args), 0);
   EXPECT_EQ(test::read_bytes(dir.file("a.h5")), test::read_bytes(dir.file("b.h5")));
   const EventChunk original = read_all(demo), injected = read_all(dir.file("a.h5"));
   ASSERT_TRUE(injected.has_labels());
@@ -181,8 +179,8 @@ TEST(NoiseInjection, CommandOnARealRecordingIsReproducible) {
     if (injected.labels[i] == kReal) real.events.push_back(injected.events[i]);
   EXPECT_EQ(real.events, original.events);
   EXPECT_GT(injected.size(), original.size());
-  EXPECT_NE(run_cli("inject " + demo + " " + dir.file("c.aedat4")), 0);  // AEDAT 4.0 holds no labels
-  EXPECT_NE(run_cli("inject " + demo + " " + dir.file("d.h5") + " --shot-rate -1"), 0);
+  EXPECT_NE(test::run_cli("inject " + demo + " " + dir.file("c.aedat4")), 0);  // AEDAT 4.0 holds no labels
+  EXPECT_NE(test::run_cli("inject " + demo + " " + dir.file("d.h5") + " --shot-rate -1"), 0);
 }
 
 }  // namespace

@@ -1,0 +1,134 @@
+#include "pipeline/evaluation.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <stdexcept>
+
+#include "stages/filters/event_filter.hpp"
+#include "stages/graph_sampling.hpp"
+
+namespace evd {
+
+namespace {
+
+constexpr std::size_t kSlice = 4096;  // events per call, as the pipeline hands them over
+
+using Clock = std::chrono::steady_clock;
+
+std::vector<std::uint8_t> run_filter(EventFilter& filter, std::span<const Event> events, std::vector<float>* scores = nullptr) {
+  std::vector<std::uint8_t> keep(events.size());
+  std::vector<Decision> decisions(kSlice);
+  for (std::size_t i = 0; i < events.size(); i += kSlice) {
+    const std::size_t n = std::min(kSlice, events.size() - i);
+    filter.decide(events.subspan(i, n), std::span<Decision>(decisions.data(), n));
+    for (std::size_t k = 0; k < n; ++k) keep[i + k] = decisions[k].keep;
+    if (scores)
+      for (std::size_t k = 0; k < n; ++k) (*scores)[i + k] = decisions[k].score;
+  }
+  return keep;
+}
+
+}  // namespace
+
+Evaluation::Evaluation(const LabelledStream& stream, EvaluationOptions options) : stream_(stream), options_(options) {
+  if (!stream.labels.empty() && stream.labels.size() != stream.events.size())
+    throw std::invalid_argument("evaluation needs one label per event, or none");
+  if (stream.events.empty()) throw std::invalid_argument("evaluation needs events");
+  if (options.window_us < 1) throw std::invalid_argument("the window must be at least 1 us");
+  windows_start_us_ = stream.events.front().t + options.warmup_us;
+  const auto first = static_cast<std::uint64_t>(
+      std::partition_point(stream.events.begin(), stream.events.end(), [&](const Event& e) { return e.t < windows_start_us_; }) -
+      stream.events.begin());
+  if (first == stream.events.size())
+    throw std::invalid_argument("no event after the warm-up of " + std::to_string(options.warmup_us) + " us");
+  scored_.assign(stream.events.size(), 0);
+  if (!labelled()) return;
+  if (options.protocol == Protocol::stream) {
+    std::fill(scored_.begin() + static_cast<std::ptrdiff_t>(first), scored_.end(), 1);
+  } else {
+    const std::size_t per_class = options.per_class ? options.per_class : SIZE_MAX;
+    for (const std::uint64_t i : choose_balanced(stream.labels, per_class, options.seed, first)) scored_[i] = 1;
+  }
+  scored_count_ = static_cast<std::size_t>(std::count(scored_.begin(), scored_.end(), 1));
+  if (scored_count_ == 0) throw std::invalid_argument("the balanced protocol needs real and noise events after the warm-up");
+}
+
+Confusion Evaluation::confusion_of(const std::vector<std::uint8_t>& keep) const {
+  Confusion c;
+  for (std::size_t i = 0; i < keep.size(); ++i)
+    if (scored_[i]) c.add(stream_.labels[i] == kReal, keep[i] != 0);
+  return c;
+}
+
+MethodResult Evaluation::score(std::string name, std::string settings, std::vector<std::uint8_t> keep) const {
+  MethodResult r;
+  r.name = std::move(name);
+  r.settings = std::move(settings);
+  std::vector<Event> kept;
+  for (std::size_t i = 0; i < keep.size(); ++i)
+    if (keep[i]) kept.push_back(stream_.events[i]);
+  r.kept = kept.size();
+  r.esr = esr(kept, stream_.geometry);
+  if (labelled()) {
+    r.confusion = confusion_of(keep);
+    WindowedConfusion windows(windows_start_us_, options_.window_us);
+    for (std::size_t i = 0; i < keep.size(); ++i) windows.add(stream_.events[i].t, stream_.labels[i] == kReal, keep[i] != 0);
+    r.windows = windows.windows();
+  }
+  r.keep = std::move(keep);
+  return r;
+}
+
+MethodResult Evaluation::filter(const std::string& name, const std::string& spec) const {
+  auto f = make_filter(spec, stream_.geometry);
+  const auto start = Clock::now();
+  std::vector<std::uint8_t> keep = run_filter(*f, stream_.events);
+  const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  MethodResult r = score(name, f->describe(), std::move(keep));
+  r.seconds = seconds;
+  r.timed_as = "the filter alone, one thread";
+  if (!labelled()) return r;
+  const FilterSweep sweep = filter_sweep(spec, stream_.geometry);
+  std::vector<Confusion> settings;
+  for (const std::string& s : sweep.specs) settings.push_back(confusion_of(run_filter(*make_filter(s, stream_.geometry), stream_.events)));
+  r.roc_sweep = sweep.key;
+  r.roc = sweep.specs.empty() ? Roc{RocKind::parameter_sweep, {}, std::nullopt} : roc_from_settings(settings);
+  return r;
+}
+
+MethodResult Evaluation::model(const std::string& name, const std::string& settings, std::shared_ptr<const GnnTransformer> model,
+                               const DenoiserConfig& config) const {
+  std::vector<Decision> decisions;
+  decisions.reserve(stream_.events.size());
+  const auto start = Clock::now();
+  {
+    Denoiser denoiser(std::move(model), config);
+    denoiser.set_callback([&](std::span<const Event>, std::span<const Decision> d) { decisions.insert(decisions.end(), d.begin(), d.end()); });
+    const std::span<const Event> events(stream_.events);
+    for (std::size_t i = 0; i < events.size(); i += 16 * kSlice) denoiser.push(events.subspan(i, std::min(16 * kSlice, events.size() - i)));
+    denoiser.flush();
+  }
+  const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  if (decisions.size() != stream_.events.size()) throw std::logic_error("the denoiser lost decisions");
+  std::vector<std::uint8_t> keep(decisions.size());
+  std::vector<float> scores;
+  std::vector<std::uint8_t> labels;
+  for (std::size_t i = 0; i < decisions.size(); ++i) {
+    keep[i] = decisions[i].keep;
+    if (scored_[i]) {
+      scores.push_back(decisions[i].score);
+      labels.push_back(stream_.labels[i]);
+    }
+  }
+  MethodResult r = score(name, settings, std::move(keep));
+  r.seconds = seconds;
+  r.timed_as = std::string("the pipeline, ") + (config.mode == Mode::batch ? "batch " + std::to_string(config.batch_size) : "sequential") +
+               ", " + std::to_string(config.threads) + " thread" + (config.threads == 1 ? "" : "s");
+  if (labelled()) {
+    r.roc = roc_from_scores(scores, labels);
+    r.roc_sweep = "score";
+  }
+  return r;
+}
+
+}  // namespace evd

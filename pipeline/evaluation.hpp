@@ -1,0 +1,83 @@
+// Compares denoisers on one labelled stream, as the paper and the field do (baselines.md). Every
+// method decides the whole stream in order, warm-up included; the protocol says which of its
+// decisions are scored:
+//   balanced: as many real as noise events, drawn by seed after the warm-up (the paper's sample
+//             sets, 50 % real and 50 % noise; by default all of the smaller class);
+//   stream:   every event after the warm-up.
+// Under both, the events after the warm-up are also counted per time window (the paper's
+// continuous-stream SR and NR: 10 ms windows, 5 ms in low light). A stream without labels is
+// scored by what needs none: the events kept, and the ESR of the kept stream.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "io/event.hpp"
+#include "pipeline/denoiser.hpp"
+#include "stages/metrics.hpp"
+
+namespace evd {
+
+enum class Protocol { balanced, stream };
+
+struct LabelledStream {
+  Geometry geometry;
+  std::vector<Event> events;
+  std::vector<std::uint8_t> labels;  // kReal / kNoise, one per event; empty when unknown
+};
+
+struct EvaluationOptions {
+  Protocol protocol = Protocol::balanced;
+  std::int64_t warmup_us = 100'000;  // decided, never scored: filters start with their history filled
+  std::int64_t window_us = 10'000;
+  std::size_t per_class = 0;         // balanced: events of each class; 0 = all of the smaller class
+  std::uint64_t seed = 1;
+};
+
+struct MethodResult {
+  std::string name;                 // as the caller named the method
+  std::string settings;             // what decided, every parameter
+  Confusion confusion;              // over the scored events
+  std::vector<Confusion> windows;   // window k covers [windows_start + k window, + window)
+  Roc roc{RocKind::parameter_sweep, {}, std::nullopt};  // a score sweep (the model) or a parameter sweep (filters)
+  std::string roc_sweep;            // what was swept: "score", "dt", "period", or "" (none)
+  std::vector<std::uint8_t> keep;   // per event of the stream
+  std::uint64_t kept = 0;           // of the whole stream
+  Measure esr;                      // of the kept events (E-MLB, no labels needed)
+  double seconds = 0;               // deciding the whole stream once
+  std::string timed_as;             // how `seconds` was measured
+};
+
+class Evaluation {
+ public:
+  // Throws std::invalid_argument when there is no event after the warm-up, or labels are given
+  // but not one per event, or the balanced protocol finds no event of one class.
+  Evaluation(const LabelledStream& stream, EvaluationOptions options);
+
+  // A classical filter spec, run directly on one thread (timed), then once per setting of its
+  // sweep parameter for the ROC.
+  MethodResult filter(const std::string& name, const std::string& spec) const;
+  // The model through the streaming pipeline with `config` (timed); the ROC sweeps its score.
+  MethodResult model(const std::string& name, const std::string& settings, std::shared_ptr<const GnnTransformer> model,
+                     const DenoiserConfig& config) const;
+
+  bool labelled() const { return !stream_.labels.empty(); }
+  const std::vector<std::uint8_t>& scored() const { return scored_; }  // 1: this event is scored
+  std::size_t scored_count() const { return scored_count_; }
+  std::int64_t windows_start_us() const { return windows_start_us_; }
+  const EvaluationOptions& options() const { return options_; }
+
+ private:
+  Confusion confusion_of(const std::vector<std::uint8_t>& keep) const;
+  MethodResult score(std::string name, std::string settings, std::vector<std::uint8_t> keep) const;
+
+  const LabelledStream& stream_;
+  EvaluationOptions options_;
+  std::vector<std::uint8_t> scored_;
+  std::size_t scored_count_ = 0;
+  std::int64_t windows_start_us_ = 0;
+};
+
+}  // namespace evd

@@ -1,0 +1,213 @@
+// The evaluation harness: which events each protocol scores, that a method's confusion is the
+// one its decisions give, windows that add up, sweeps, unlabelled streams, and `evdenoise eval`
+// end to end (tables printed, files written, bad arguments refused).
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "io/picture.hpp"
+#include "io/writer.hpp"
+#include "pipeline/evaluation.hpp"
+#include "stages/filters/event_filter.hpp"
+#include "stages/noise_injection.hpp"
+#include "tests/support.hpp"
+
+namespace evd {
+namespace {
+
+const Geometry kG{64, 48};
+
+// A moving vertical bar (real) in 3 Hz/pixel shot noise, 0.5 s.
+LabelledStream bar_in_noise() {
+  LabelledStream s;
+  s.geometry = kG;
+  for (std::int64_t t = 0; t < 500'000; t += 100) {
+    const int x = static_cast<int>((t / 5000) % kG.width);
+    const int y = static_cast<int>((t / 100) % kG.height);
+    s.events.push_back(Event{t, static_cast<std::int16_t>(x), static_cast<std::int16_t>(y), 1});
+    s.labels.push_back(kReal);
+  }
+  NoiseSpec noise;
+  noise.shot_rate_hz = 3;
+  noise.seed = 5;
+  EventChunk clean;
+  clean.events = s.events;
+  clean.labels = s.labels;
+  NoiseInjector injector(kG, noise);
+  EventChunk out;
+  injector.inject(clean, out);
+  s.events = out.events;
+  s.labels = out.labels;
+  return s;
+}
+
+std::size_t count_real(const LabelledStream& s, const std::vector<std::uint8_t>& mask) {
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < mask.size(); ++i) n += mask[i] && s.labels[i] == kReal;
+  return n;
+}
+
+TEST(Evaluation, BalancedScoresEqualClassesAfterTheWarmUpAndStreamScoresEverything) {
+  const LabelledStream s = bar_in_noise();
+  EvaluationOptions o;
+  o.warmup_us = 50'000;
+  const Evaluation balanced(s, o);
+  const std::size_t real = count_real(s, balanced.scored());
+  EXPECT_GT(real, 1000u);
+  EXPECT_EQ(balanced.scored_count(), 2 * real);
+  for (std::size_t i = 0; i < s.events.size(); ++i)
+    if (balanced.scored()[i]) {
+      ASSERT_GE(s.events[i].t, s.events.front().t + o.warmup_us) << "event " << i;
+    }
+  o.per_class = 100;
+  EXPECT_EQ(Evaluation(s, o).scored_count(), 200u);
+  EXPECT_EQ(Evaluation(s, o).scored(), Evaluation(s, o).scored());  // the same seed, the same draw
+  o.seed = 2;
+  EXPECT_NE(Evaluation(s, o).scored(), Evaluation(s, EvaluationOptions{Protocol::balanced, 50'000, 10'000, 100, 1}).scored());
+
+  o.protocol = Protocol::stream;
+  const Evaluation stream(s, o);
+  std::size_t after = 0;
+  for (const Event& e : s.events) after += e.t >= s.events.front().t + o.warmup_us;
+  EXPECT_EQ(stream.scored_count(), after);
+}
+
+TEST(Evaluation, AFiltersConfusionIsTheOneItsDecisionsGiveAndWindowsAddUp) {
+  const LabelledStream s = bar_in_noise();
+  EvaluationOptions o;
+  o.protocol = Protocol::stream;
+  o.warmup_us = 20'000;
+  o.window_us = 10'000;
+  const Evaluation eval(s, o);
+  const MethodResult r = eval.filter("nnb", "nnb");
+  // The filter run directly, one call for the whole stream.
+  auto f = make_filter("nnb", kG);
+  std::vector<Decision> d(s.events.size());
+  f->decide(s.events, d);
+  Confusion direct;
+  for (std::size_t i = 0; i < d.size(); ++i) {
+    ASSERT_EQ(r.keep[i], d[i].keep) << "event " << i;
+    if (eval.scored()[i]) direct.add(s.labels[i] == kReal, d[i].keep);
+  }
+  EXPECT_EQ(r.confusion.tp, direct.tp);
+  EXPECT_EQ(r.confusion.fp, direct.fp);
+  EXPECT_EQ(r.confusion.tn, direct.tn);
+  EXPECT_EQ(r.confusion.fn, direct.fn);
+  Confusion sum;
+  for (const Confusion& w : r.windows) sum += w;
+  EXPECT_EQ(sum.total(), r.confusion.total());  // the stream protocol scores exactly the windowed events
+  EXPECT_EQ(sum.tp, r.confusion.tp);
+  EXPECT_EQ(r.windows.size(), 48u);  // (500 - 20) ms in 10 ms windows
+  // NNb separates a bar from sparse noise: well above chance, and its dt sweep says so too.
+  EXPECT_GT(*measures(r.confusion).accuracy, 0.8);
+  EXPECT_EQ(r.roc_sweep, "dt");
+  ASSERT_TRUE(r.roc.auc);
+  EXPECT_GT(*r.roc.auc, 0.8);
+  EXPECT_EQ(r.roc.points.front().fpr, 0);
+  EXPECT_EQ(r.roc.points.back().tpr, 1);
+  EXPECT_GT(r.seconds, 0);
+}
+
+TEST(Evaluation, HotPixelHasNoSweepAndUnlabelledStreamsGetOnlyKeptAndEsr) {
+  LabelledStream s = bar_in_noise();
+  const Evaluation eval(s, EvaluationOptions{});
+  const MethodResult hot = eval.filter("hotpixel", "hotpixel");
+  EXPECT_TRUE(hot.roc_sweep.empty());
+  EXPECT_FALSE(hot.roc.auc);
+
+  s.labels.clear();
+  const Evaluation blind(s, EvaluationOptions{});
+  EXPECT_FALSE(blind.labelled());
+  EXPECT_EQ(blind.scored_count(), 0u);
+  const MethodResult r = blind.filter("baf", "baf");
+  EXPECT_EQ(r.confusion.total(), 0u);
+  EXPECT_TRUE(r.windows.empty());
+  EXPECT_GT(r.kept, 0u);
+  EXPECT_LT(r.kept, s.events.size());
+  EXPECT_FALSE(r.esr);  // under 30000 kept events: no whole ESR slice, so undefined
+}
+
+TEST(Evaluation, TheModelIsScoredByItsPipelineDecisionsWhateverTheThreads) {
+  const LabelledStream s = bar_in_noise();
+  const Evaluation eval(s, EvaluationOptions{});
+  auto model = std::make_shared<const GnnTransformer>(GnnTransformer::random(ModelSpec{}, 3));
+  DenoiserConfig one;
+  one.geometry = kG;
+  one.threads = 1;
+  DenoiserConfig two = one;
+  two.threads = 2;
+  two.batch_size = 64;
+  const MethodResult a = eval.model("m", "random", model, one);
+  const MethodResult b = eval.model("m", "random", model, two);
+  EXPECT_EQ(a.keep, b.keep);
+  EXPECT_EQ(a.confusion.tp, b.confusion.tp);
+  EXPECT_EQ(a.confusion.fp, b.confusion.fp);
+  EXPECT_EQ(a.confusion.total(), eval.scored_count());
+  EXPECT_EQ(a.roc_sweep, "score");
+  ASSERT_TRUE(a.roc.auc && b.roc.auc);
+  EXPECT_EQ(*a.roc.auc, *b.roc.auc);
+  EXPECT_GT(a.roc.points.size(), 2u);
+}
+
+TEST(Evaluation, RefusesStreamsItCannotScore) {
+  LabelledStream s = bar_in_noise();
+  EvaluationOptions o;
+  o.warmup_us = 10'000'000;  // longer than the stream
+  EXPECT_THROW(Evaluation(s, o), std::invalid_argument);
+  s.labels.pop_back();
+  EXPECT_THROW(Evaluation(s, EvaluationOptions{}), std::invalid_argument);
+  s.labels.assign(s.events.size(), kReal);  // one class only: nothing to balance
+  EXPECT_THROW(Evaluation(s, EvaluationOptions{}), std::invalid_argument);
+}
+
+TEST(FilterSweep, SweepsTheLastFiltersTimeParameterAroundItsValue) {
+  const FilterSweep baf = filter_sweep("baf", kG);
+  EXPECT_EQ(baf.key, "dt");
+  ASSERT_EQ(baf.values.size(), 9u);
+  EXPECT_EQ(baf.values.front(), 125);  // 2000 / 16
+  EXPECT_EQ(baf.values[4], 2000);
+  EXPECT_EQ(baf.values.back(), 32000);
+  EXPECT_EQ(make_filter(baf.specs.back(), kG)->describe(), "baf:radius=1,dt=32000,k=1,polarity=0");
+  // A given value is the centre; the later key wins; a chain sweeps its last filter.
+  EXPECT_EQ(filter_sweep("stcf:k=3,dt=160", kG).values.front(), 10);
+  EXPECT_EQ(make_filter(filter_sweep("hotpixel,stcf:dt=1600", kG).specs.front(), kG)->describe(),
+            "hotpixel:learn=1000000,min_events=10000,stcf:radius=1,dt=100,k=2,polarity=1");
+  EXPECT_EQ(filter_sweep("refractory", kG).key, "period");
+  EXPECT_TRUE(filter_sweep("hotpixel", kG).specs.empty());
+  // Small values do not repeat: dt = 4 gives 1, 2, 4, ... (1 us at least).
+  EXPECT_EQ(filter_sweep("baf:dt=4", kG).values, (std::vector<double>{1, 2, 4, 8, 16, 32, 64}));
+}
+
+TEST(EvalCommand, PrintsBothTablesAndWritesTablesPlotsAndRenders) {
+  test::ScratchDir dir;
+  const LabelledStream s = bar_in_noise();
+  EventChunk chunk;
+  chunk.events = s.events;
+  chunk.labels = s.labels;
+  test::write_events(dir.file("bar.h5"), chunk, kG);
+  std::string out;
+  ASSERT_EQ(test::run_cli("eval " + dir.file("bar.h5") + " --filters nnb,stcf:k=1,dt=5000,hotpixel+baf --out " + dir.file("e"), &out), 0) << out;
+  EXPECT_NE(out.find("accuracy"), std::string::npos) << out;
+  EXPECT_NE(out.find("\nstcf:k=1,dt=5000 "), std::string::npos) << out;
+  EXPECT_NE(out.find("\nhotpixel,baf "), std::string::npos) << out;
+  EXPECT_NE(out.find("AUC"), std::string::npos) << out;
+  for (const char* f : {"eval.csv", "eval.json", "windows.csv", "roc.png", "sr_nr.png", "render-input.png", "render-nnb.png"})
+    EXPECT_TRUE(std::filesystem::exists(dir.file(std::string("e/") + f))) << f;
+  EXPECT_EQ(read_png_gray(dir.file("e/render-input.png")).width, 2 * kG.width);
+  // The JSON says what the library says for the same stream and options.
+  const auto j = nlohmann::json::parse(std::ifstream(dir.file("e/eval.json")));
+  ASSERT_EQ(j["methods"].size(), 3u);
+  const MethodResult nnb = Evaluation(s, EvaluationOptions{}).filter("nnb", "nnb");
+  EXPECT_EQ(j["methods"][0]["confusion"]["TP"].get<std::uint64_t>(), nnb.confusion.tp);
+  EXPECT_EQ(j["methods"][0]["confusion"]["TN"].get<std::uint64_t>(), nnb.confusion.tn);
+  EXPECT_EQ(j["protocol"], "balanced");
+
+  EXPECT_NE(test::run_cli("eval " + dir.file("bar.h5") + " --filters nosuch --out " + dir.file("f")), 0);
+  EXPECT_NE(test::run_cli("eval " + dir.file("bar.h5") + " --filters none --out " + dir.file("f")), 0);  // nothing to evaluate
+  EXPECT_NE(test::run_cli("eval " + dir.file("missing.h5")), 0);
+}
+
+}  // namespace
+}  // namespace evd
