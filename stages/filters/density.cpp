@@ -15,6 +15,7 @@ DensityFilter::DensityFilter(const Geometry& geometry, int radius, std::int64_t 
   const std::size_t pixels = static_cast<std::size_t>(geometry.width) * static_cast<std::size_t>(geometry.height);
   times_.assign(pixels * static_cast<std::size_t>(history), std::numeric_limits<std::int64_t>::min() / 2);
   head_.assign(pixels, 0);
+  latest_.assign(pixels, std::numeric_limits<std::int64_t>::min() / 2);
 }
 
 void DensityFilter::decide(std::span<const Event> events, std::span<Decision> out) {
@@ -30,7 +31,9 @@ void DensityFilter::decide(std::span<const Event> events, std::span<Decision> ou
     int own = 0, others = 0;
     for (int y = std::max(0, e.y - radius_); y <= std::min(geometry_.height - 1, e.y + radius_); ++y)
       for (int x = std::max(0, e.x - radius_); x <= std::min(geometry_.width - 1, e.x + radius_); ++x) {
-        const std::int64_t* ts = &times_[(static_cast<std::size_t>(y) * w + static_cast<std::size_t>(x)) * k];
+        const std::size_t q = static_cast<std::size_t>(y) * w + static_cast<std::size_t>(x);
+        if (e.t - latest_[q] >= dt_us_) continue;
+        const std::int64_t* ts = &times_[q * k];
         int n = 0;
         for (std::size_t j = 0; j < k; ++j) n += e.t - ts[j] < dt_us_;
         (x == e.x && y == e.y ? own : others) += n;
@@ -39,6 +42,7 @@ void DensityFilter::decide(std::span<const Event> events, std::span<Decision> ou
     out[i] = Decision{static_cast<float>(support) / static_cast<float>(window), static_cast<std::uint8_t>(support >= density_ && others > 0), 1};
     const std::size_t p = static_cast<std::size_t>(e.y) * w + static_cast<std::size_t>(e.x);
     times_[p * k + head_[p]] = e.t;
+    latest_[p] = std::max(latest_[p], e.t);
     head_[p] = static_cast<std::uint8_t>((head_[p] + 1) % history_);
   }
 }

@@ -22,6 +22,9 @@ class DensityFilter : public EventFilter {
   std::int64_t dt_us_;
   std::vector<std::int64_t> times_;  // [pixel][history], a ring
   std::vector<std::uint8_t> head_;
+  // Per pixel, the latest time ever stored: no stored time is later, so a pixel whose latest is
+  // dt old has no support to count and its ring is not read (most pixels, most of the time).
+  std::vector<std::int64_t> latest_;
 };
 
 }  // namespace evd
