@@ -4,10 +4,14 @@
 
 #include <CLI/CLI.hpp>
 #include <functional>
+#include <string>
 
 namespace evd::app {
 
 using Runner = std::function<int()>;
+
+// Throws CLI::ValidationError naming the output file when its format cannot store labels.
+void require_label_format(const std::string& out);
 
 Runner add_info_command(CLI::App& app);
 Runner add_convert_command(CLI::App& app);

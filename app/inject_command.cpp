@@ -31,9 +31,7 @@ Runner add_inject_command(CLI::App& app) {
   cmd->add_option("--seed", a->noise.seed, "random seed: the same seed gives the same output")->capture_default_str();
   a->reader.add_to(*cmd);
   return [a]() {
-    const Format out_format = detect_format_by_extension(a->out);
-    if (!can_write_labels(out_format))
-      throw CLI::ValidationError("OUT", "'" + a->out + "' is a format that cannot hold labels; use .txt, .csv, .aedat, .h5 or .mat");
+    require_label_format(a->out);
     auto reader = open_reader(a->in, a->reader.options());
     NoiseInjector injector(reader->geometry(), a->noise);
     WriterOptions wo;

@@ -35,8 +35,7 @@ Runner add_label_command(CLI::App& app) {
   cmd->add_option("--canny-high", a->kogtl.canny_high, "Canny hysteresis high threshold")->capture_default_str();
   a->reader.add_to(*cmd);
   return [a]() {
-    if (!can_write_labels(detect_format_by_extension(a->out)))
-      throw CLI::ValidationError("OUT", "'" + a->out + "' is a format that cannot hold labels; use .h5, .txt, .csv, .aedat or .mat");
+    require_label_format(a->out);
     std::string frames_from = a->frames;
     if (frames_from.empty()) frames_from = std::filesystem::is_directory(a->in + ".frames") ? a->in + ".frames" : a->in;
     std::vector<ApsFrame> frames;

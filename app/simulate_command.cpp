@@ -35,8 +35,7 @@ Runner add_simulate_command(CLI::App& app) {
   return [a]() {
     a->sim.geometry = parse_geometry(a->geometry);
     a->sim.motion = a->motion == "static" ? Motion::static_camera : Motion::square;
-    if (!can_write_labels(detect_format_by_extension(a->out)))
-      throw CLI::ValidationError("OUT", "'" + a->out + "' is a format that cannot hold labels; use .h5, .txt, .csv, .aedat or .mat");
+    require_label_format(a->out);
     Texture texture;
     if (!a->texture.empty()) {
       ApsFrame first;

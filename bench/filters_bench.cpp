@@ -1,9 +1,11 @@
 // Every classical filter, single thread, on the real DAVIS346 recording (demo-01.aedat4, or a
-// synthetic stream without it), in chunks of 4096 events as the pipeline hands them over.
+// synthetic stream without it), in chunks of 4096 events as the pipeline hands them over; and,
+// on the same recording and thread, the model and a filter through the whole pipeline.
 // Run: build/bench/evdenoise_bench_filters
 #include <benchmark/benchmark.h>
 
 #include "bench/demo_recording.hpp"
+#include "pipeline/denoiser.hpp"
 #include "stages/filters/event_filter.hpp"
 
 namespace {
@@ -37,6 +39,31 @@ BENCHMARK_CAPTURE(BM_Filter, yang, "yang")->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Filter, refractory, "refractory")->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Filter, hotpixel, "hotpixel")->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Filter, hotpixel_stcf, "hotpixel,stcf")->Unit(benchmark::kMillisecond);
+
+// The streaming pipeline on the caller's thread alone (threads 1, batch 256): the model (7Q, 2+2
+// layers, random weights: the speed of the architecture, not of a trained model) or a filter.
+void BM_Pipeline(benchmark::State& state, const char* what) {
+  const auto& events = recording();
+  const std::string spec = what;
+  const auto model = std::make_shared<const evd::GnnTransformer>(evd::GnnTransformer::random(evd::ModelSpec{}, 7));
+  std::uint64_t kept = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    evd::DenoiserConfig config;
+    config.geometry = {346, 260};
+    config.threads = 1;
+    auto denoiser = spec == "model" ? std::make_unique<evd::Denoiser>(model, config)
+                                    : std::make_unique<evd::Denoiser>(evd::make_filter(spec, config.geometry), config);
+    denoiser->set_callback([&](std::span<const evd::Event>, std::span<const evd::Decision> d) { kept += d.front().keep; });
+    state.ResumeTiming();
+    denoiser->push(events);
+    denoiser->flush();
+  }
+  benchmark::DoNotOptimize(kept);
+  state.SetItemsProcessed(static_cast<std::int64_t>(events.size() * state.iterations()));
+}
+BENCHMARK_CAPTURE(BM_Pipeline, model, "model")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Pipeline, baf, "baf")->Unit(benchmark::kMillisecond);
 
 // The floor a 3x3 timestamp filter can reach here: a bare loop with no score, no validity check
 // and no time base, measured in the same run so that BAF and NNb can be read as a ratio to it.
