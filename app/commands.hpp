@@ -25,5 +25,6 @@ Runner add_simulate_command(CLI::App& app);
 Runner add_label_command(CLI::App& app);
 Runner add_dataset_command(CLI::App& app);
 Runner add_eval_command(CLI::App& app);
+Runner add_train_command(CLI::App& app);  // present when built with libtorch
 
 }  // namespace evd::app

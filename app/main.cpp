@@ -34,6 +34,9 @@ int main(int argc, char** argv) {
   add(evd::app::add_label_command);
   add(evd::app::add_dataset_command);
   add(evd::app::add_eval_command);
+#ifdef EVD_HAVE_TORCH
+  add(evd::app::add_train_command);
+#endif
 
   CLI11_PARSE(app, argc, argv);
   if (verbose) spdlog::set_level(spdlog::level::debug);

@@ -5,13 +5,13 @@
 
 namespace evd::app {
 
-Progress::Progress(std::string label, std::uint64_t total_bytes)
-    : label_(std::move(label)), total_(total_bytes), enabled_(isatty(fileno(stderr)) != 0),
+Progress::Progress(std::string label, std::uint64_t total, std::string unit)
+    : label_(std::move(label)), unit_(std::move(unit)), total_(total), enabled_(isatty(fileno(stderr)) != 0),
       start_(std::chrono::steady_clock::now()), last_(start_) {}
 
 Progress::~Progress() { finish(); }
 
-void Progress::update(std::uint64_t done, std::uint64_t events) {
+void Progress::update(std::uint64_t done, std::uint64_t items) {
   if (!enabled_) return;
   const auto now = std::chrono::steady_clock::now();
   if (now - last_ < std::chrono::milliseconds(200)) return;
@@ -19,9 +19,10 @@ void Progress::update(std::uint64_t done, std::uint64_t events) {
   const double seconds = std::chrono::duration<double>(now - start_).count();
   const double fraction = total_ ? static_cast<double>(done) / static_cast<double>(total_) : 0.0;
   const int bar = static_cast<int>(fraction * 30);
-  std::fprintf(stderr, "\r%s [%-30.*s] %5.1f%%  %llu events  %.1f Mev/s ", label_.c_str(), bar,
-               "##############################", 100.0 * fraction, static_cast<unsigned long long>(events),
-               seconds > 0 ? static_cast<double>(events) / seconds / 1e6 : 0.0);
+  const double rate = seconds > 0 ? static_cast<double>(items) / seconds : 0.0;
+  std::fprintf(stderr, "\r%s [%-30.*s] %5.1f%%  %llu %s  %.*f %s%s/s ", label_.c_str(), bar, "##############################",
+               100.0 * fraction, static_cast<unsigned long long>(items), unit_.c_str(), rate >= 1e6 ? 1 : 0,
+               rate >= 1e6 ? rate / 1e6 : rate, rate >= 1e6 ? "M " : "", unit_.c_str());
   std::fflush(stderr);
 }
 

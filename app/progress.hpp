@@ -9,13 +9,14 @@ namespace evd::app {
 
 class Progress {
  public:
-  Progress(std::string label, std::uint64_t total_bytes);
+  // `total` is in bytes read, or in items where nothing is read; `unit` names the items counted.
+  Progress(std::string label, std::uint64_t total, std::string unit = "events");
   ~Progress();
-  void update(std::uint64_t done_bytes, std::uint64_t events);
+  void update(std::uint64_t done, std::uint64_t items);
   void finish();
 
  private:
-  std::string label_;
+  std::string label_, unit_;
   std::uint64_t total_;
   bool enabled_;
   bool finished_ = false;

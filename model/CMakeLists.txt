@@ -10,3 +10,11 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   target_compile_options(evdenoise_model PRIVATE -Wno-maybe-uninitialized -Wno-uninitialized)
 endif()
 set_target_properties(evdenoise_model PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+# The libtorch twin of the model, for training and as the Eigen model's oracle (optional).
+if(Torch_FOUND)
+  add_library(evdenoise_training STATIC training/torch_model.cpp training/trainer.cpp)
+  target_include_directories(evdenoise_training PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
+  target_link_libraries(evdenoise_training PUBLIC evdenoise_model evdenoise_io ${TORCH_LIBRARIES})
+  target_compile_definitions(evdenoise_training PUBLIC EVD_HAVE_TORCH=1)
+endif()

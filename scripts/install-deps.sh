@@ -15,6 +15,7 @@ packages=(
   hdf5-filter-plugin-blosc-serial  # DSEC files compress their HDF5 columns with Blosc
   libopencv-imgproc-dev libnanoflann-dev  # KoGTL: Canny edges, k-d tree for ICP
   libcairo2-dev fonts-dejavu-core  # charts (ROC, SR/NR over time) drawn as PNG
+  libtorch-dev                     # the trainer and its parity test (optional for everything else)
 )
 
 missing=()

@@ -74,4 +74,30 @@ void append_graph_samples(EventReader& reader, const std::vector<std::uint64_t>&
   }
 }
 
+std::vector<float> score_graph_samples(const GnnTransformer& model, const GraphSamples& samples) {
+  const ModelSpec& spec = model.spec();
+  if (spec.N_max != samples.N_max || spec.L != samples.L || spec.T_us != samples.T_us)
+    throw std::invalid_argument("the samples' window (L " + std::to_string(samples.L) + ", T " + std::to_string(samples.T_us) + " us, N_max " +
+                                std::to_string(samples.N_max) + ") is not the model's");
+  constexpr std::size_t kBatch = 4096;
+  std::vector<float> p(samples.size());
+  GraphBatch batch;
+  const auto N = static_cast<std::size_t>(samples.N_max);
+  for (std::size_t first = 0; first < samples.size(); first += kBatch) {
+    const std::size_t n = std::min(kBatch, samples.size() - first);
+    batch.reset(samples.N_max, n);
+    batch.size = n;
+    for (std::size_t e = 0; e < n; ++e) {
+      batch.nodes[e] = samples.nodes[first + e];
+      for (std::size_t j = 0; j < N; ++j) {
+        batch.x(static_cast<int>(j), e) = samples.x[(first + e) * N + j];
+        batch.y(static_cast<int>(j), e) = samples.y[(first + e) * N + j];
+        batch.t(static_cast<int>(j), e) = samples.t[(first + e) * N + j];
+      }
+    }
+    model.score(batch, p.data() + first);
+  }
+  return p;
+}
+
 }  // namespace evd

@@ -8,6 +8,7 @@
 
 #include "io/graph_dataset.hpp"
 #include "io/reader.hpp"
+#include "model/gnn_transformer.hpp"
 #include "stages/neighbourhood_index.hpp"
 
 namespace evd {
@@ -22,5 +23,9 @@ std::vector<std::uint64_t> choose_balanced(const std::vector<std::uint8_t>& labe
 // chosen events of each class is train (0), the rest test (1).
 void append_graph_samples(EventReader& reader, const std::vector<std::uint64_t>& chosen, const Window& window, std::uint16_t scene,
                           double train_fraction, std::uint64_t seed, GraphSamples& out);
+
+// p(real) of `model` for every sample (its graphs as they are stored), in sample order. Throws
+// std::invalid_argument when the samples' window is not the model's.
+std::vector<float> score_graph_samples(const GnnTransformer& model, const GraphSamples& samples);
 
 }  // namespace evd

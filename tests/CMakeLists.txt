@@ -34,3 +34,15 @@ target_compile_definitions(evdenoise_tests PRIVATE
   EVD_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   EVD_CLI_PATH="$<TARGET_FILE:evdenoise_cli>")
 gtest_discover_tests(evdenoise_tests DISCOVERY_TIMEOUT 60 PROPERTIES SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
+
+# The libtorch twin of the model and the trainer: a program of its own, so that the main suite's
+# many short test processes do not each load libtorch.
+if(Torch_FOUND)
+  add_executable(evdenoise_torch_tests support.cpp model/torch_parity_test.cpp)
+  target_link_libraries(evdenoise_torch_tests PRIVATE evdenoise::evdenoise evdenoise_training GTest::gtest_main nlohmann_json::nlohmann_json)
+  target_compile_definitions(evdenoise_torch_tests PRIVATE
+    EVD_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
+    EVD_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    EVD_CLI_PATH="$<TARGET_FILE:evdenoise_cli>")
+  gtest_discover_tests(evdenoise_torch_tests DISCOVERY_TIMEOUT 120 PROPERTIES SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
+endif()

@@ -1,0 +1,128 @@
+// `evdenoise train --data DATASET --out MODEL`: trains the GNN-Transformer with libtorch on a
+// graph-sample file, exports the weights the pipeline loads, and reports the test split as the
+// Eigen model scores it (the file that was written, read back). Built when libtorch is found.
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <spdlog/spdlog.h>
+
+#include "app/commands.hpp"
+#include "app/progress.hpp"
+#include "io/graph_dataset.hpp"
+#include "model/training/trainer.hpp"
+#include "stages/graph_sampling.hpp"
+#include "stages/metrics.hpp"
+
+namespace evd::app {
+namespace {
+
+// The source commit this program was built from, as git sees it now ("unknown" without git).
+std::string source_commit() {
+  std::FILE* pipe = popen("git -C '" EVD_SOURCE_DIR "' describe --always --dirty --abbrev=12 2>/dev/null", "r");
+  if (!pipe) return "unknown";
+  char buf[128] = {0};
+  const bool read = std::fgets(buf, sizeof buf, pipe) != nullptr;
+  pclose(pipe);
+  std::string s = read ? buf : "";
+  while (!s.empty() && (s.back() == '\n' || s.back() == '\r')) s.pop_back();
+  return s.empty() ? "unknown" : s;
+}
+
+std::string percent(const Measure& m) {
+  if (!m) return "undefined";
+  char buf[16];
+  std::snprintf(buf, sizeof buf, "%.2f%%", *m * 100);
+  return buf;
+}
+
+// The test split, scored by a model: its confusion, accuracy and AUC overall and per scene tag.
+void report_test_split(const GnnTransformer& model, const GraphSamples& samples) {
+  const std::vector<float> p = score_graph_samples(model, samples);
+  std::map<std::string, Confusion> by_tag;
+  Confusion all;
+  std::vector<float> scores;
+  std::vector<std::uint8_t> labels;
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    if (samples.split[i] != 1) continue;
+    const bool real = samples.label[i] == kReal, kept = p[i] >= model.spec().threshold;
+    all.add(real, kept);
+    const auto& scene = samples.scenes.at(samples.scene[i]);
+    by_tag[scene.tag.empty() ? scene.path : scene.tag].add(real, kept);
+    scores.push_back(p[i]);
+    labels.push_back(samples.label[i]);
+  }
+  std::printf("\ntest split (never seen in training), threshold %.2f:\n", static_cast<double>(model.spec().threshold));
+  std::printf("%-24s %8s %8s %8s %8s %10s\n", "scenes", "TP", "FP", "TN", "FN", "accuracy");
+  for (const auto& [tag, c] : by_tag)
+    std::printf("%-24s %8llu %8llu %8llu %8llu %10s\n", tag.c_str(), static_cast<unsigned long long>(c.tp), static_cast<unsigned long long>(c.fp),
+                static_cast<unsigned long long>(c.tn), static_cast<unsigned long long>(c.fn), percent(measures(c).accuracy).c_str());
+  std::printf("%-24s %8llu %8llu %8llu %8llu %10s\n", "all", static_cast<unsigned long long>(all.tp), static_cast<unsigned long long>(all.fp),
+              static_cast<unsigned long long>(all.tn), static_cast<unsigned long long>(all.fn), percent(measures(all).accuracy).c_str());
+  const Roc roc = roc_from_scores(scores, labels);
+  std::printf("AUC (score sweep) %s\n", roc.auc ? std::to_string(*roc.auc).c_str() : "undefined");
+}
+
+}  // namespace
+
+Runner add_train_command(CLI::App& app) {
+  auto* cmd = app.add_subcommand("train", "train the GNN-Transformer on a graph-sample file (libtorch)");
+  struct Args {
+    std::string data, out;
+    TrainConfig config;
+  };
+  auto a = std::make_shared<Args>();
+  cmd->add_option("--data", a->data, "graph samples from `evdenoise dataset build`")->required();
+  cmd->add_option("--out", a->out, "the model file to write (.safetensors)")->required();
+  cmd->add_option("--quantities", a->config.spec.quantities, "EventConv quantities: 3, 4, 6 or 7")->check(CLI::IsMember({3, 4, 6, 7}))->capture_default_str();
+  cmd->add_option("--layers", a->config.spec.layers, "encoder = decoder layers: 0 (Case I) .. 3 (Case IV)")->check(CLI::Range(0, 3))->capture_default_str();
+  cmd->add_option("--epochs", a->config.epochs, "at most this many passes over the train split")->check(CLI::Range(1, 100000))->capture_default_str();
+  cmd->add_option("--batch", a->config.batch, "samples per step")->check(CLI::Range(1, 1 << 20))->capture_default_str();
+  cmd->add_option("--lr", a->config.learning_rate, "Adam's learning rate")->check(CLI::Range(1e-7, 1.0))->capture_default_str();
+  cmd->add_option("--seed", a->config.seed, "initial weights, validation hold-out, shuffling and dropout")->capture_default_str();
+  cmd->add_option("--patience", a->config.patience, "stop after this many epochs without a better validation loss")->check(CLI::Range(1, 100000))->capture_default_str();
+  cmd->add_option("--dropout", a->config.dropout, "transformer dropout while training")->check(CLI::Range(0.0, 0.9))->capture_default_str();
+  cmd->add_option("--threads", a->config.threads, "libtorch threads (the result depends on it)")->check(CLI::Range(1, 256))->capture_default_str();
+  return [a]() {
+    const GraphSamples samples = read_graph_samples(a->data);
+    std::size_t train = 0;
+    for (const auto s : samples.split) train += s == 0;
+    std::printf("data        %s: %zu samples (%zu train, %zu test), %zu scenes, L %d, T %lld us, N_max %d\n", a->data.c_str(), samples.size(), train,
+                samples.size() - train, samples.scenes.size(), samples.L, static_cast<long long>(samples.T_us), samples.N_max);
+    std::printf("model       %dQ, %d layers (Case %s)\n", a->config.spec.quantities, a->config.spec.layers,
+                std::vector<std::string>{"I", "II", "III", "IV"}[static_cast<std::size_t>(a->config.spec.layers)].c_str());
+    const std::string commit = source_commit();
+    const std::string command = "evdenoise train --data " + a->data + " --quantities " + std::to_string(a->config.spec.quantities) + " --layers " +
+                                std::to_string(a->config.spec.layers) + " --epochs " + std::to_string(a->config.epochs) + " --batch " +
+                                std::to_string(a->config.batch) + " --lr " + std::to_string(a->config.learning_rate) + " --seed " +
+                                std::to_string(a->config.seed) + " --patience " + std::to_string(a->config.patience) + " --dropout " +
+                                std::to_string(a->config.dropout) + " --threads " + std::to_string(a->config.threads);
+    std::string scenes;
+    for (const auto& s : samples.scenes) scenes += (scenes.empty() ? "" : " ") + s.path + (s.tag.empty() ? "" : "@" + s.tag);
+    const std::map<std::string, std::string> metadata = {
+        {"trained_on", a->data}, {"trained_scenes", scenes}, {"trained_with", command}, {"trained_commit", commit}, {"trainer", "evdenoise train (libtorch)"}};
+    std::unique_ptr<Progress> progress;
+    int epoch = 1;
+    TrainCallbacks callbacks;
+    callbacks.step = [&](std::int64_t done, std::int64_t total) {
+      if (!progress) progress = std::make_unique<Progress>("epoch " + std::to_string(epoch), static_cast<std::uint64_t>(total), "samples");
+      progress->update(static_cast<std::uint64_t>(done), static_cast<std::uint64_t>(done));
+    };
+    callbacks.epoch = [&](const EpochReport& r) {
+      progress.reset();
+      std::printf("epoch %3d   train loss %.4f acc %.2f%%   validation loss %.4f acc %.2f%%   %.1f s\n", r.epoch, r.train_loss, 100 * r.train_accuracy,
+                  r.validation_loss, 100 * r.validation_accuracy, r.seconds);
+      std::fflush(stdout);
+      ++epoch;
+    };
+    const TrainResult result = train_model(samples, a->config, metadata, callbacks);
+    std::printf("kept epoch %d of %zu (lowest validation loss; %zu train, %zu validation samples)\n", result.best_epoch, result.epochs.size(),
+                result.train_samples, result.validation_samples);
+    write_safetensors(a->out, result.weights);
+    const GnnTransformer model = GnnTransformer::load(a->out);  // what the pipeline will load
+    std::printf("wrote       %s (commit %s)\n", a->out.c_str(), commit.c_str());
+    report_test_split(model, samples);
+    return 0;
+  };
+}
+
+}  // namespace evd::app

@@ -1,0 +1,116 @@
+#include "model/training/torch_model.hpp"
+
+#include <stdexcept>
+
+namespace evd {
+
+GraphTensors GraphTensors::index(const torch::Tensor& rows) const {
+  return {fx.index_select(0, rows), fy.index_select(0, rows), ft.index_select(0, rows), nodes.index_select(0, rows),
+          labels.index_select(0, rows)};
+}
+
+GraphTensors to_tensors(const GraphSamples& s, int split) {
+  std::vector<std::int64_t> rows;
+  for (std::size_t i = 0; i < s.size(); ++i)
+    if (split < 0 || s.split[i] == split) rows.push_back(static_cast<std::int64_t>(i));
+  const auto n = static_cast<std::int64_t>(rows.size());
+  const std::int64_t N = s.N_max;
+  GraphTensors g{torch::empty({n, N}), torch::empty({n, N}), torch::empty({n, N}), torch::empty({n}, torch::kInt64),
+                 torch::empty({n}, torch::kInt64)};
+  auto fx = g.fx.accessor<float, 2>(), fy = g.fy.accessor<float, 2>(), ft = g.ft.accessor<float, 2>();
+  auto nodes = g.nodes.accessor<std::int64_t, 1>(), labels = g.labels.accessor<std::int64_t, 1>();
+  for (std::int64_t r = 0; r < n; ++r) {
+    const auto i = static_cast<std::size_t>(rows[static_cast<std::size_t>(r)]);
+    for (std::int64_t j = 0; j < N; ++j) {
+      const std::size_t at = i * static_cast<std::size_t>(N) + static_cast<std::size_t>(j);
+      fx[r][j] = s.x[at], fy[r][j] = s.y[at], ft[r][j] = s.t[at];
+    }
+    nodes[r] = s.nodes[i];
+    labels[r] = s.label[i];
+  }
+  return g;
+}
+
+TorchGnnTransformerImpl::TorchGnnTransformerImpl(const ModelSpec& spec, double dropout) : spec_(spec) {
+  const int k = spec.quantities;
+  if (k != 3 && k != 4 && k != 6 && k != 7) throw std::invalid_argument("quantities must be 3, 4, 6 or 7");
+  if (spec.layers < 0 || spec.layers > 3) throw std::invalid_argument("layers must be 0..3");
+  torch::nn::Sequential conv;
+  conv->push_back("linear", torch::nn::Linear(k, k));
+  eventconv_ = register_module("eventconv", conv);
+  classifier_ = register_module("classifier", torch::nn::Linear(k, 2));
+  if (spec.layers > 0) {
+    target_ = register_module("target", torch::nn::Linear(k, k));
+    transformer_ = register_module(
+        "transformer", torch::nn::Transformer(torch::nn::TransformerOptions(k, k)
+                                                  .num_encoder_layers(spec.layers)
+                                                  .num_decoder_layers(spec.layers)
+                                                  .dim_feedforward(2 * k)
+                                                  .dropout(dropout)));
+  }
+}
+
+torch::Tensor TorchGnnTransformerImpl::quantities(const GraphTensors& g) const {
+  const std::int64_t N = g.fx.size(1);
+  const torch::Tensor n = g.nodes.to(torch::kFloat).unsqueeze(1);                              // [B, 1]
+  const torch::Tensor mask = (torch::arange(N).unsqueeze(0) < n).to(torch::kFloat);           // [B, N]
+  const auto own = [](const torch::Tensor& f) { return f.narrow(1, 0, 1); };                  // node 0, [B, 1]
+  const torch::Tensor dx = (g.fx - own(g.fx)) * mask, dy = (g.fy - own(g.fy)) * mask, dt = (g.ft - own(g.ft)) * mask;
+  std::vector<torch::Tensor> q{dx, dy, dt};
+  const auto spread = [&](const torch::Tensor& f) {  // |node 0 - mean over the graph| / sqrt(n), the same for every node
+    return ((own(f) - (f * mask).sum(1, true) / n).abs() / n.sqrt()).expand({-1, N});
+  };
+  if (spec_.quantities == 4) q.push_back((dx * dx + dy * dy + dt * dt).sqrt());
+  if (spec_.quantities >= 6) {
+    q.push_back(spread(g.fx));
+    q.push_back(spread(g.fy));
+    q.push_back(spread(g.ft));
+  }
+  if (spec_.quantities == 7) q.push_back((dx * dx + dy * dy + dt * dt).sqrt());
+  return torch::stack(q, 2);  // [B, N, k]
+}
+
+torch::Tensor TorchGnnTransformerImpl::signature(const GraphTensors& g) {
+  const std::int64_t N = g.fx.size(1);
+  const torch::Tensor mask = (torch::arange(N).unsqueeze(0) < g.nodes.unsqueeze(1)).to(torch::kFloat).unsqueeze(2);
+  return (torch::sigmoid(eventconv_->forward(quantities(g))) * mask).sum(1) / static_cast<double>(spec_.N_max);
+}
+
+torch::Tensor TorchGnnTransformerImpl::forward(const GraphTensors& g) {
+  torch::Tensor o = signature(g);
+  if (spec_.layers > 0) {
+    // Sequences of length 1: [1, B, k], source h and target W_t h + b_t.
+    const torch::Tensor src = o.unsqueeze(0);
+    o = transformer_->forward(src, target_->forward(o).unsqueeze(0)).squeeze(0);
+  }
+  return classifier_->forward(o);
+}
+
+TensorFile TorchGnnTransformerImpl::export_tensors(const std::map<std::string, std::string>& metadata) const {
+  TensorFile file;
+  for (const auto& p : named_parameters()) {
+    const torch::Tensor t = p.value().detach().contiguous().to(torch::kFloat);
+    Tensor out;
+    out.shape.assign(t.sizes().begin(), t.sizes().end());
+    out.data.assign(t.data_ptr<float>(), t.data_ptr<float>() + t.numel());
+    file.tensors[p.key()] = std::move(out);
+  }
+  file.metadata = {{"quantities", std::to_string(spec_.quantities)}, {"layers", std::to_string(spec_.layers)},
+                   {"L", std::to_string(spec_.L)}, {"T_us", std::to_string(spec_.T_us)},
+                   {"N_max", std::to_string(spec_.N_max)}, {"threshold", std::to_string(spec_.threshold)}};
+  for (const auto& [k, v] : metadata) file.metadata[k] = v;
+  return file;
+}
+
+void TorchGnnTransformerImpl::import_tensors(const TensorFile& file) {
+  torch::NoGradGuard no_grad;
+  for (auto& p : named_parameters()) {
+    const auto it = file.tensors.find(p.key());
+    if (it == file.tensors.end()) throw std::invalid_argument("tensor '" + p.key() + "' is missing");
+    const Tensor& t = it->second;
+    if (static_cast<std::int64_t>(t.data.size()) != p.value().numel()) throw std::invalid_argument("tensor '" + p.key() + "' has the wrong size");
+    p.value().copy_(torch::from_blob(const_cast<float*>(t.data.data()), p.value().sizes(), torch::kFloat));
+  }
+}
+
+}  // namespace evd

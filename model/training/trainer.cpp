@@ -1,0 +1,100 @@
+#include "model/training/trainer.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+
+#include "model/training/torch_model.hpp"
+
+namespace evd {
+
+namespace {
+
+struct Pass {
+  double loss = 0, accuracy = 0;
+};
+
+Pass evaluate(TorchGnnTransformer& model, const GraphTensors& data, int batch) {
+  torch::NoGradGuard no_grad;
+  model->eval();
+  double loss = 0, correct = 0;
+  for (std::int64_t i = 0; i < data.size(); i += batch) {
+    const std::int64_t n = std::min<std::int64_t>(batch, data.size() - i);
+    const GraphTensors b = data.index(torch::arange(i, i + n));
+    const torch::Tensor logits = model->forward(b);
+    loss += torch::nn::functional::cross_entropy(logits, b.labels, torch::nn::functional::CrossEntropyFuncOptions().reduction(torch::kSum)).item<double>();
+    correct += (logits.argmax(1) == b.labels).sum().item<double>();
+  }
+  const auto total = static_cast<double>(data.size());
+  return {loss / total, correct / total};
+}
+
+}  // namespace
+
+TrainResult train_model(const GraphSamples& samples, const TrainConfig& config, const std::map<std::string, std::string>& metadata,
+                        const TrainCallbacks& callbacks) {
+  torch::manual_seed(config.seed);
+  torch::set_num_threads(config.threads);
+  ModelSpec spec = config.spec;
+  spec.L = samples.L;
+  spec.T_us = samples.T_us;
+  spec.N_max = samples.N_max;
+
+  const GraphTensors train_split = to_tensors(samples, 0);
+  if (train_split.size() < 20) throw std::invalid_argument("training needs at least 20 train samples, the data has " + std::to_string(train_split.size()));
+  const torch::Tensor order = torch::randperm(train_split.size(), torch::kInt64);
+  const auto held_out = static_cast<std::int64_t>(std::llround(static_cast<double>(train_split.size()) * config.validation_fraction));
+  const GraphTensors validation = train_split.index(order.narrow(0, 0, std::max<std::int64_t>(1, held_out)));
+  const GraphTensors train = train_split.index(order.narrow(0, held_out, train_split.size() - held_out));
+  const double real_share = train.labels.to(torch::kFloat).mean().item<double>();
+  if (real_share == 0 || real_share == 1) throw std::invalid_argument("training needs real and noise samples");
+
+  TorchGnnTransformer model(spec, config.dropout);
+  torch::optim::Adam optimiser(model->parameters(), torch::optim::AdamOptions(config.learning_rate));
+  TrainResult result;
+  result.train_samples = static_cast<std::size_t>(train.size());
+  result.validation_samples = static_cast<std::size_t>(validation.size());
+  double best_loss = INFINITY;
+  std::vector<torch::Tensor> best;
+  for (int epoch = 1; epoch <= config.epochs; ++epoch) {
+    const auto start = std::chrono::steady_clock::now();
+    model->train();
+    const torch::Tensor shuffled = torch::randperm(train.size(), torch::kInt64);
+    for (std::int64_t i = 0; i < train.size(); i += config.batch) {
+      const std::int64_t n = std::min<std::int64_t>(config.batch, train.size() - i);
+      const GraphTensors b = train.index(shuffled.narrow(0, i, n));
+      optimiser.zero_grad();
+      const torch::Tensor loss = torch::nn::functional::cross_entropy(model->forward(b), b.labels);
+      loss.backward();
+      optimiser.step();
+      if (callbacks.step) callbacks.step(i + n, train.size());
+    }
+    EpochReport r;
+    r.epoch = epoch;
+    const Pass t = evaluate(model, train, 4096), v = evaluate(model, validation, 4096);
+    r.train_loss = t.loss, r.train_accuracy = t.accuracy, r.validation_loss = v.loss, r.validation_accuracy = v.accuracy;
+    r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    result.epochs.push_back(r);
+    if (callbacks.epoch) callbacks.epoch(r);
+    if (v.loss < best_loss) {
+      best_loss = v.loss;
+      result.best_epoch = epoch;
+      best.clear();
+      for (const auto& p : model->parameters()) best.push_back(p.detach().clone());
+    } else if (epoch - result.best_epoch >= config.patience) {
+      break;
+    }
+  }
+  {
+    torch::NoGradGuard no_grad;
+    auto params = model->parameters();
+    for (std::size_t i = 0; i < params.size(); ++i) params[i].copy_(best[i]);
+  }
+  auto meta = metadata;
+  meta["best_epoch"] = std::to_string(result.best_epoch);
+  meta["epochs_run"] = std::to_string(result.epochs.size());
+  result.weights = model->export_tensors(meta);
+  return result;
+}
+
+}  // namespace evd

@@ -1,0 +1,134 @@
+// The libtorch twin of the model (model/training/): it reproduces PyTorch's golden vectors; the
+// Eigen forward pass equals its forward pass within 1e-5 on 10 000 real graph samples for every
+// Case and quantity subset; and training learns, exports a file the pipeline loads, and gives
+// the same weights for the same seed. Built only when libtorch is found.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "io/graph_dataset.hpp"
+#include "io/reader.hpp"
+#include "model/training/torch_model.hpp"
+#include "model/training/trainer.hpp"
+#include "stages/graph_sampling.hpp"
+#include "stages/noise_injection.hpp"
+#include "tests/support.hpp"
+
+namespace evd {
+namespace {
+
+// 5000 real + 5000 noise graphs from the real DAVIS346 recording with 5 Hz/pixel shot noise.
+const GraphSamples& real_samples() {
+  static const GraphSamples samples = [] {
+    GraphSamples s;
+    const std::string demo = test::shared_data("emlb-demo-davis346/demo-01.aedat4");
+    if (demo.empty()) return s;
+    const EventChunk clean = read_all(demo);
+    NoiseSpec spec;
+    spec.shot_rate_hz = 5;
+    NoiseInjector injector({346, 260}, spec);
+    EventChunk noisy;
+    injector.inject(clean, noisy);
+    test::ScratchDir dir;
+    test::write_events(dir.file("noisy.h5"), noisy, {346, 260});
+    auto reader = open_reader(dir.file("noisy.h5"));
+    const Window w{2, 50'000, 10};
+    append_graph_samples(*reader, choose_balanced(noisy.labels, 5000, 3), w, 0, 0.8, 3, s);
+    s.scenes.push_back({"demo-01.aedat4 + 5 Hz shot noise", "shot5hz"});
+    return s;
+  }();
+  return samples;
+}
+
+torch::Tensor torch_p_real(TorchGnnTransformer& model, const GraphTensors& g) {
+  torch::NoGradGuard no_grad;
+  model->eval();
+  return torch::softmax(model->forward(g), 1).select(1, 1).contiguous();
+}
+
+TEST(TorchTwin, ReproducesTheGoldenVectors) {
+  const std::string path = test::shared_file("golden/graphs.json");
+  if (path.empty()) GTEST_SKIP() << "shared file absent: ../shared/golden/graphs.json";
+  const auto json = nlohmann::json::parse(std::ifstream(path));
+  const std::string dir = path.substr(0, path.rfind('/') + 1);
+  ASSERT_EQ(json["cases"].size(), 16u);
+  for (const auto& c : json["cases"]) {
+    const TensorFile f = read_safetensors(dir + c["weights_file"].get<std::string>());
+    ModelSpec spec;
+    spec.quantities = c["quantities"];
+    spec.layers = c["layers"];
+    TorchGnnTransformer model(spec, 0.0);
+    model->import_tensors(f);
+    GraphSamples s;
+    for (const auto& g : c["graphs"]) {
+      const auto ev = g["event"];
+      std::vector<float> x(10, 0.f), y(10, 0.f), t(10, 0.f);
+      x[0] = offset_feature(0, 2), y[0] = offset_feature(0, 2), t[0] = age_feature(0, 50'000, age_scale(50'000));
+      std::size_t j = 1;
+      for (const auto& n : g["neighbors"]) {
+        x[j] = offset_feature(n[0].get<int>() - ev[0].get<int>(), 2);
+        y[j] = offset_feature(n[1].get<int>() - ev[1].get<int>(), 2);
+        t[j] = age_feature(ev[2].get<std::int64_t>() - n[2].get<std::int64_t>(), 50'000, age_scale(50'000));
+        ++j;
+      }
+      s.x.insert(s.x.end(), x.begin(), x.end());
+      s.y.insert(s.y.end(), y.begin(), y.end());
+      s.t.insert(s.t.end(), t.begin(), t.end());
+      s.nodes.push_back(static_cast<std::uint8_t>(j));
+      s.label.push_back(0);
+      s.split.push_back(0);
+    }
+    const torch::Tensor p = torch_p_real(model, to_tensors(s));
+    for (std::size_t e = 0; e < c["graphs"].size(); ++e)
+      EXPECT_NEAR(p[static_cast<std::int64_t>(e)].item<double>(), c["graphs"][e]["p_real"].get<double>(), 1e-5) << c["name"] << " graph " << e;
+  }
+}
+
+TEST(TorchTwin, EigenForwardEqualsLibtorchOnTenThousandRealGraphsForEveryCase) {
+  const GraphSamples& s = real_samples();
+  if (s.size() == 0) GTEST_SKIP() << "shared recording absent: ../shared/data/emlb-demo-davis346/demo-01.aedat4";
+  ASSERT_EQ(s.size(), 10'000u);
+  const GraphTensors g = to_tensors(s);
+  for (const int q : {3, 4, 6, 7})
+    for (int layers = 0; layers <= 3; ++layers) {
+      torch::manual_seed(static_cast<std::uint64_t>(10 * q + layers));
+      ModelSpec spec;
+      spec.quantities = q;
+      spec.layers = layers;
+      TorchGnnTransformer twin(spec, 0.0);
+      const GnnTransformer eigen = GnnTransformer::from_tensors(twin->export_tensors({}), "exported");
+      const std::vector<float> p = score_graph_samples(eigen, s);
+      const torch::Tensor expected = torch_p_real(twin, g);
+      const float* e = expected.data_ptr<float>();
+      double worst = 0;
+      for (std::size_t i = 0; i < p.size(); ++i) worst = std::max(worst, std::abs(static_cast<double>(p[i]) - e[i]));
+      EXPECT_LE(worst, 1e-5) << q << "Q, " << layers << " layers";
+    }
+}
+
+TEST(Trainer, LearnsExportsALoadableModelAndRepeatsItselfForTheSameSeed) {
+  const GraphSamples& s = real_samples();
+  if (s.size() == 0) GTEST_SKIP() << "shared recording absent: ../shared/data/emlb-demo-davis346/demo-01.aedat4";
+  TrainConfig c;
+  c.spec.quantities = 4;
+  c.spec.layers = 1;
+  c.epochs = 3;
+  c.batch = 128;
+  const TrainResult a = train_model(s, c, {{"trained_on", "test"}});
+  ASSERT_EQ(a.epochs.size(), 3u);
+  EXPECT_LT(a.epochs.back().train_loss, a.epochs.front().train_loss);
+  EXPECT_GT(a.epochs.back().validation_accuracy, 0.75);  // 5 Hz noise around real edges is easy to tell apart
+  EXPECT_EQ(a.weights.metadata.at("trained_on"), "test");
+  const GnnTransformer model = GnnTransformer::from_tensors(a.weights, "trained");
+  EXPECT_EQ(model.spec().L, s.L);
+  EXPECT_EQ(model.spec().N_max, s.N_max);
+  const TrainResult b = train_model(s, c, {{"trained_on", "test"}});
+  for (const auto& [name, t] : a.weights.tensors) EXPECT_EQ(t.data, b.weights.tensors.at(name).data) << name;
+  GraphSamples one_class = s;
+  std::fill(one_class.label.begin(), one_class.label.end(), kReal);
+  EXPECT_THROW(train_model(one_class, c, {}), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace evd
