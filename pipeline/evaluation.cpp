@@ -30,6 +30,40 @@ std::vector<std::uint8_t> run_filter(EventFilter& filter, std::span<const Event>
 
 }  // namespace
 
+MethodResult combine(const std::vector<MethodResult>& parts) {
+  if (parts.empty()) throw std::invalid_argument("nothing to combine");
+  MethodResult all;
+  all.name = parts.front().name;
+  all.settings = parts.front().settings;
+  all.roc_sweep = parts.front().roc_sweep;
+  all.sweep_values = parts.front().sweep_values;
+  all.sweep.assign(all.sweep_values.size(), Confusion{});
+  all.timed_as = parts.front().timed_as;
+  for (const MethodResult& p : parts) {
+    if (p.name != all.name || p.sweep_values != all.sweep_values || p.roc_sweep != all.roc_sweep)
+      throw std::invalid_argument("results of different methods cannot be combined: " + all.name + ", " + p.name);
+    all.confusion += p.confusion;
+    for (std::size_t i = 0; i < p.sweep.size(); ++i) all.sweep[i] += p.sweep[i];
+    all.scores.insert(all.scores.end(), p.scores.begin(), p.scores.end());
+    all.score_labels.insert(all.score_labels.end(), p.score_labels.begin(), p.score_labels.end());
+    all.kept += p.kept;
+    all.events += p.events;
+    all.seconds += p.seconds;
+  }
+  if (all.roc_sweep == "score") all.roc = roc_from_scores(all.scores, all.score_labels);
+  else if (!all.sweep.empty()) all.roc = roc_from_settings(all.sweep);
+  return all;
+}
+
+std::optional<BestSetting> best_setting(const MethodResult& r) {
+  std::optional<BestSetting> best;
+  for (std::size_t i = 0; i < r.sweep.size(); ++i) {
+    const Measure a = measures(r.sweep[i]).accuracy;
+    if (a && (!best || *a > best->accuracy)) best = BestSetting{r.sweep_values[i], *a};
+  }
+  return best;
+}
+
 Evaluation::Evaluation(const LabelledStream& stream, EvaluationOptions options) : stream_(stream), options_(options) {
   if (!stream.labels.empty() && stream.labels.size() != stream.events.size())
     throw std::invalid_argument("evaluation needs one label per event, or none");
@@ -45,12 +79,19 @@ Evaluation::Evaluation(const LabelledStream& stream, EvaluationOptions options) 
   if (!labelled()) return;
   if (options.protocol == Protocol::stream) {
     std::fill(scored_.begin() + static_cast<std::ptrdiff_t>(first), scored_.end(), 1);
+  } else if (options.protocol == Protocol::chosen) {
+    for (const std::uint64_t i : options.chosen) {
+      if (i >= stream.events.size())
+        throw std::invalid_argument("chosen event " + std::to_string(i) + " is past the stream's " + std::to_string(stream.events.size()) + " events");
+      scored_[i] = 1;
+    }
   } else {
     const std::size_t per_class = options.per_class ? options.per_class : SIZE_MAX;
     for (const std::uint64_t i : choose_balanced(stream.labels, per_class, options.seed, first)) scored_[i] = 1;
   }
   scored_count_ = static_cast<std::size_t>(std::count(scored_.begin(), scored_.end(), 1));
-  if (scored_count_ == 0) throw std::invalid_argument("the balanced protocol needs real and noise events after the warm-up");
+  if (scored_count_ == 0)
+    throw std::invalid_argument(options.protocol == Protocol::chosen ? "no event chosen" : "the protocol finds no event to score after the warm-up");
 }
 
 Confusion Evaluation::confusion_of(const std::vector<std::uint8_t>& keep) const {
@@ -75,6 +116,7 @@ MethodResult Evaluation::score(std::string name, std::string settings, std::vect
     for (std::size_t i = 0; i < keep.size(); ++i) windows.add(stream_.events[i].t, stream_.labels[i] == kReal, keep[i] != 0);
     r.windows = windows.windows();
   }
+  r.events = keep.size();
   r.keep = std::move(keep);
   return r;
 }
@@ -89,10 +131,10 @@ MethodResult Evaluation::filter(const std::string& name, const std::string& spec
   r.timed_as = "the filter alone, one thread";
   if (!labelled()) return r;
   const FilterSweep sweep = filter_sweep(spec, stream_.geometry);
-  std::vector<Confusion> settings;
-  for (const std::string& s : sweep.specs) settings.push_back(confusion_of(run_filter(*make_filter(s, stream_.geometry), stream_.events)));
+  for (const std::string& s : sweep.specs) r.sweep.push_back(confusion_of(run_filter(*make_filter(s, stream_.geometry), stream_.events)));
+  r.sweep_values = sweep.values;
   r.roc_sweep = sweep.key;
-  r.roc = sweep.specs.empty() ? Roc{RocKind::parameter_sweep, {}, std::nullopt} : roc_from_settings(settings);
+  if (!sweep.specs.empty()) r.roc = roc_from_settings(r.sweep);
   return r;
 }
 
@@ -127,6 +169,8 @@ MethodResult Evaluation::model(const std::string& name, const std::string& setti
   if (labelled()) {
     r.roc = roc_from_scores(scores, labels);
     r.roc_sweep = "score";
+    r.scores = std::move(scores);
+    r.score_labels = std::move(labels);
   }
   return r;
 }

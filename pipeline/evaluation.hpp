@@ -3,7 +3,9 @@
 // decisions are scored:
 //   balanced: as many real as noise events, drawn by seed after the warm-up (the paper's sample
 //             sets, 50 % real and 50 % noise; by default all of the smaller class);
-//   stream:   every event after the warm-up.
+//   stream:   every event after the warm-up;
+//   chosen:   the events the caller names, e.g. a graph-sample file's (the warm-up still applies
+//             to the windows, not to them).
 // Under both, the events after the warm-up are also counted per time window (the paper's
 // continuous-stream SR and NR: 10 ms windows, 5 ms in low light). A stream without labels is
 // scored by what needs none: the events kept, and the ESR of the kept stream.
@@ -11,6 +13,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -20,7 +23,7 @@
 
 namespace evd {
 
-enum class Protocol { balanced, stream };
+enum class Protocol { balanced, stream, chosen };
 
 struct LabelledStream {
   Geometry geometry;
@@ -34,6 +37,7 @@ struct EvaluationOptions {
   std::int64_t window_us = 10'000;
   std::size_t per_class = 0;         // balanced: events of each class; 0 = all of the smaller class
   std::uint64_t seed = 1;
+  std::vector<std::uint64_t> chosen;  // chosen: indices of the scored events
 };
 
 struct MethodResult {
@@ -43,12 +47,29 @@ struct MethodResult {
   std::vector<Confusion> windows;   // window k covers [windows_start + k window, + window)
   Roc roc{RocKind::parameter_sweep, {}, std::nullopt};  // a score sweep (the model) or a parameter sweep (filters)
   std::string roc_sweep;            // what was swept: "score", "dt", "period", or "" (none)
+  std::vector<double> sweep_values; // a filter's settings of the swept parameter
+  std::vector<Confusion> sweep;     // and its confusion at each, over the scored events
+  std::vector<float> scores;        // the model's p(real) on the scored events, in order
+  std::vector<std::uint8_t> score_labels;
   std::vector<std::uint8_t> keep;   // per event of the stream
   std::uint64_t kept = 0;           // of the whole stream
   Measure esr;                      // of the kept events (E-MLB, no labels needed)
+  std::uint64_t events = 0;         // decided
   double seconds = 0;               // deciding the whole stream once
   std::string timed_as;             // how `seconds` was measured
 };
+
+// One method's results on several streams as one: counts and sweeps added, model scores pooled
+// and the ROC redone from them, times added; windows, decisions and ESR are per stream and left
+// out. Throws std::invalid_argument when the parts are not the same method.
+MethodResult combine(const std::vector<MethodResult>& parts);
+
+// A filter's best setting of its swept parameter: the highest accuracy on the scored events (the
+// setting a user tuning on this data would pick). nullopt without a sweep.
+struct BestSetting {
+  double value, accuracy;
+};
+std::optional<BestSetting> best_setting(const MethodResult& r);
 
 class Evaluation {
  public:

@@ -65,7 +65,7 @@ TEST(Evaluation, BalancedScoresEqualClassesAfterTheWarmUpAndStreamScoresEverythi
   EXPECT_EQ(Evaluation(s, o).scored_count(), 200u);
   EXPECT_EQ(Evaluation(s, o).scored(), Evaluation(s, o).scored());  // the same seed, the same draw
   o.seed = 2;
-  EXPECT_NE(Evaluation(s, o).scored(), Evaluation(s, EvaluationOptions{Protocol::balanced, 50'000, 10'000, 100, 1}).scored());
+  EXPECT_NE(Evaluation(s, o).scored(), Evaluation(s, EvaluationOptions{Protocol::balanced, 50'000, 10'000, 100, 1, {}}).scored());
 
   o.protocol = Protocol::stream;
   const Evaluation stream(s, o);
@@ -162,6 +162,31 @@ TEST(Evaluation, RefusesStreamsItCannotScore) {
   EXPECT_THROW(Evaluation(s, EvaluationOptions{}), std::invalid_argument);
 }
 
+TEST(Evaluation, ChosenEventsCombineAcrossStreamsAndTheBestSettingIsTheSweepsMostAccurate) {
+  const LabelledStream s = bar_in_noise();
+  EvaluationOptions o;
+  o.protocol = Protocol::chosen;
+  o.warmup_us = 0;
+  for (std::uint64_t i = 0; i < s.events.size(); i += 7) o.chosen.push_back(i);
+  const Evaluation eval(s, o);
+  EXPECT_EQ(eval.scored_count(), o.chosen.size());
+  const MethodResult r = eval.filter("baf", "baf");
+  EXPECT_EQ(r.confusion.total(), o.chosen.size());
+  // Two copies combined: every count doubles, the ROC of summed sweeps is the same curve.
+  const MethodResult both = combine({r, r});
+  EXPECT_EQ(both.confusion.tp, 2 * r.confusion.tp);
+  EXPECT_EQ(both.sweep[3].fn, 2 * r.sweep[3].fn);
+  EXPECT_EQ(both.events, 2 * r.events);
+  ASSERT_TRUE(both.roc.auc && r.roc.auc);
+  EXPECT_NEAR(*both.roc.auc, *r.roc.auc, 1e-12);
+  const auto best = best_setting(r);
+  ASSERT_TRUE(best);
+  for (const Confusion& c : r.sweep) EXPECT_LE(*measures(c).accuracy, best->accuracy);
+  EXPECT_THROW(combine({r, eval.filter("nnb", "nnb")}), std::invalid_argument);
+  o.chosen = {s.events.size()};
+  EXPECT_THROW(Evaluation(s, o), std::invalid_argument);  // past the end
+}
+
 TEST(FilterSweep, SweepsTheLastFiltersTimeParameterAroundItsValue) {
   const FilterSweep baf = filter_sweep("baf", kG);
   EXPECT_EQ(baf.key, "dt");
@@ -198,11 +223,23 @@ TEST(EvalCommand, PrintsBothTablesAndWritesTablesPlotsAndRenders) {
   EXPECT_EQ(read_png_gray(dir.file("e/render-input.png")).width, 2 * kG.width);
   // The JSON says what the library says for the same stream and options.
   const auto j = nlohmann::json::parse(std::ifstream(dir.file("e/eval.json")));
-  ASSERT_EQ(j["methods"].size(), 3u);
+  ASSERT_EQ(j["groups"].size(), 1u);
+  const auto& methods = j["groups"][0]["methods"];
+  ASSERT_EQ(methods.size(), 3u);
   const MethodResult nnb = Evaluation(s, EvaluationOptions{}).filter("nnb", "nnb");
-  EXPECT_EQ(j["methods"][0]["confusion"]["TP"].get<std::uint64_t>(), nnb.confusion.tp);
-  EXPECT_EQ(j["methods"][0]["confusion"]["TN"].get<std::uint64_t>(), nnb.confusion.tn);
+  EXPECT_EQ(methods[0]["confusion"]["TP"].get<std::uint64_t>(), nnb.confusion.tp);
+  EXPECT_EQ(methods[0]["confusion"]["TN"].get<std::uint64_t>(), nnb.confusion.tn);
   EXPECT_EQ(j["protocol"], "balanced");
+
+  // A graph-sample file of the same stream: scored at its test samples, by scene tag and over all.
+  ASSERT_EQ(test::run_cli("dataset build " + dir.file("d.h5") + " " + dir.file("bar.h5") + "@bar --per-class 300"), 0);
+  ASSERT_EQ(test::run_cli("eval --dataset " + dir.file("d.h5") + " --filters nnb,baf --out " + dir.file("g"), &out), 0) << out;
+  EXPECT_NE(out.find("the test split, 120 sampled events"), std::string::npos) << out;  // 20 % of 300 real + 300 noise
+  EXPECT_NE(out.find("accuracy by group"), std::string::npos) << out;
+  const auto g = nlohmann::json::parse(std::ifstream(dir.file("g/eval.json")));
+  ASSERT_EQ(g["groups"].size(), 2u);  // "bar" and "all"
+  EXPECT_EQ(g["groups"][0]["group"], "bar");
+  EXPECT_EQ(g["groups"][1]["methods"][0]["confusion"]["TP"].get<std::uint64_t>() + g["groups"][1]["methods"][0]["confusion"]["FN"].get<std::uint64_t>(), 60u);
 
   EXPECT_NE(test::run_cli("eval " + dir.file("bar.h5") + " --filters nosuch --out " + dir.file("f")), 0);
   EXPECT_NE(test::run_cli("eval " + dir.file("bar.h5") + " --filters none --out " + dir.file("f")), 0);  // nothing to evaluate

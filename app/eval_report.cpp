@@ -1,0 +1,197 @@
+#include "app/eval_report.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+
+#include "io/chart.hpp"
+#include "io/error.hpp"
+
+namespace evd::app {
+namespace {
+
+std::string text(const Measure& m, const char* format = "%.4f") {
+  if (!m) return "undefined";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, format, *m);
+  return buf;
+}
+
+nlohmann::json json_of(const Measure& m) { return m ? nlohmann::json(*m) : nlohmann::json(nullptr); }
+
+std::string auc_text(const MethodResult& r) {
+  if (r.roc_sweep.empty()) return "no sweep";
+  return text(r.roc.auc, "%.3f") + " (" + r.roc_sweep + ")";
+}
+
+std::string best_text(const MethodResult& r) {
+  const auto best = best_setting(r);
+  if (!best) return "-";
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "%.2f%% (%s %g)", best->accuracy * 100, r.roc_sweep.c_str(), best->value);
+  return buf;
+}
+
+double mev_per_s(const MethodResult& r) { return r.seconds > 0 ? static_cast<double>(r.events) / r.seconds / 1e6 : 0.0; }
+
+std::string percent(const Measure& m) { return m ? text(*m * 100, "%.2f") + "%" : "undefined"; }
+
+}  // namespace
+
+void print_labelled_tables(const std::vector<MethodResult>& results) {
+  std::printf("\n%-28s %10s %10s %10s %10s %10s\n", "method", "TP", "FP", "TN", "FN", "accuracy");
+  for (const auto& r : results)
+    std::printf("%-28s %10llu %10llu %10llu %10llu %10s\n", r.name.c_str(), static_cast<unsigned long long>(r.confusion.tp),
+                static_cast<unsigned long long>(r.confusion.fp), static_cast<unsigned long long>(r.confusion.tn),
+                static_cast<unsigned long long>(r.confusion.fn), percent(measures(r.confusion).accuracy).c_str());
+  std::printf("\n%-28s %6s %6s %6s %6s %6s %6s %9s %8s %7s %16s %20s %6s %8s\n", "method", "TPR", "TNR", "FPR", "F1", "SR", "NR", "SNR TP/FN",
+              "outSNR", "SNR dB", "AUC (swept)", "best accuracy", "ESR", "Mev/s");
+  for (const auto& r : results) {
+    const Measures m = measures(r.confusion);
+    std::printf("%-28s %6s %6s %6s %6s %6s %6s %9s %8s %7s %16s %20s %6s %8.2f\n", r.name.c_str(), text(m.tpr, "%.3f").c_str(),
+                text(m.tnr, "%.3f").c_str(), text(m.fpr, "%.3f").c_str(), text(m.f1, "%.3f").c_str(), text(m.sr, "%.3f").c_str(),
+                text(m.nr, "%.3f").c_str(), text(m.paper_snr, "%.2f").c_str(), text(m.out_snr, "%.2f").c_str(), text(m.snr_db, "%.1f").c_str(),
+                auc_text(r).c_str(), best_text(r).c_str(), text(r.esr, "%.2f").c_str(), mev_per_s(r));
+  }
+}
+
+void print_unlabelled_table(const std::vector<MethodResult>& results) {
+  std::printf("\nno labels in the input: only what needs none (kept events, the ESR of the kept stream)\n");
+  std::printf("\n%-28s %10s %8s %6s %9s\n", "method", "kept", "kept %", "ESR", "Mev/s");
+  for (const auto& r : results)
+    std::printf("%-28s %10llu %7.1f%% %6s %9.2f\n", r.name.c_str(), static_cast<unsigned long long>(r.kept),
+                r.events ? 100.0 * static_cast<double>(r.kept) / static_cast<double>(r.events) : 0.0, text(r.esr, "%.2f").c_str(), mev_per_s(r));
+}
+
+void print_group_tables(const std::vector<ResultGroup>& groups) {
+  if (groups.empty()) return;
+  for (const bool auc : {false, true}) {
+    std::printf(auc ? "\nAUC by group (score or parameter sweep):\n" : "\naccuracy by group (default setting / best setting of the sweep):\n");
+    std::printf("%-28s", "method");
+    for (const auto& g : groups) std::printf(" %15s", g.name.c_str());
+    std::printf("\n");
+    for (std::size_t m = 0; m < groups.front().results.size(); ++m) {
+      std::printf("%-28s", groups.front().results[m].name.c_str());
+      for (const auto& g : groups) {
+        const MethodResult& r = g.results[m];
+        std::string cell;
+        if (auc) {
+          cell = r.roc_sweep.empty() ? "-" : text(r.roc.auc, "%.3f");
+        } else {
+          const Measure a = measures(r.confusion).accuracy;
+          const auto best = best_setting(r);
+          cell = (a ? text(*a * 100, "%.1f") : "undefined") + (best ? " / " + text(best->accuracy * 100, "%.1f") : "");
+        }
+        std::printf(" %15s", cell.c_str());
+      }
+      std::printf("\n");
+    }
+  }
+}
+
+void print_notes(const std::vector<MethodResult>& results) {
+  std::printf("\nSR = TP/(TP+FP), NR = FN/(TN+FN), SNR = TP/FN as the paper defines them; outSNR = TP/FP; SNR dB = 10 log10(TP/FP).\n");
+  std::printf("AUC: score = threshold sweep of the model; dt/period = parameter sweep of a rule filter (1/16 to 16 times its value);\n");
+  std::printf("best accuracy: the sweep's best setting on these very events (an upper bound for the filter).\n");
+  std::printf("ESR (E-MLB) of the kept events, 30000-event slices. Mev/s: deciding the streams once on this machine");
+  for (const auto& r : results)
+    if (r.roc_sweep != "score" && !r.timed_as.empty()) {
+      std::printf(" (filters: %s", r.timed_as.c_str());
+      break;
+    }
+  for (const auto& r : results)
+    if (r.roc_sweep == "score") {
+      std::printf("; the model: %s", r.timed_as.c_str());
+      break;
+    }
+  std::printf(").\n");
+}
+
+void write_tables(const std::filesystem::path& dir, nlohmann::json j, const std::vector<ResultGroup>& groups, std::int64_t windows_start_us,
+                  std::int64_t window_us) {
+  const std::string csv_path = (dir / "eval.csv").string();
+  std::ofstream csv(csv_path);
+  csv << "group,method,settings,TP,FP,TN,FN,accuracy,SR,NR,SNR_paper,TPR,TNR,FPR,F1,outSNR,SNR_dB,AUC,AUC_swept,best_accuracy,best_setting,"
+         "ESR,kept,events,seconds,Mev_per_s,timed_as\n";
+  const auto cell = [](const Measure& m) { return m ? text(m, "%.6g") : std::string(); };  // empty cell: undefined
+  std::ofstream windows(dir / "windows.csv");
+  windows << "group,method,window_start_us,TP,FP,TN,FN,SR,NR\n";
+  for (const auto& g : groups) {
+    nlohmann::json jg;
+    jg["group"] = g.name;
+    for (const auto& r : g.results) {
+      const Measures m = measures(r.confusion);
+      const auto best = best_setting(r);
+      csv << '"' << g.name << "\",\"" << r.name << "\",\"" << r.settings << "\"," << r.confusion.tp << ',' << r.confusion.fp << ','
+          << r.confusion.tn << ',' << r.confusion.fn << ',' << cell(m.accuracy) << ',' << cell(m.sr) << ',' << cell(m.nr) << ','
+          << cell(m.paper_snr) << ',' << cell(m.tpr) << ',' << cell(m.tnr) << ',' << cell(m.fpr) << ',' << cell(m.f1) << ','
+          << cell(m.out_snr) << ',' << cell(m.snr_db) << ',' << cell(r.roc.auc) << ',' << r.roc_sweep << ','
+          << (best ? cell(best->accuracy) : "") << ',' << (best ? cell(best->value) : "") << ',' << cell(r.esr) << ',' << r.kept << ','
+          << r.events << ',' << r.seconds << ',' << mev_per_s(r) << ",\"" << r.timed_as << "\"\n";
+      nlohmann::json jm;
+      jm["method"] = r.name;
+      jm["settings"] = r.settings;
+      jm["confusion"] = {{"TP", r.confusion.tp}, {"FP", r.confusion.fp}, {"TN", r.confusion.tn}, {"FN", r.confusion.fn}};
+      jm["measures"] = {{"accuracy", json_of(m.accuracy)}, {"SR", json_of(m.sr)},   {"NR", json_of(m.nr)},
+                        {"SNR_paper", json_of(m.paper_snr)}, {"TPR", json_of(m.tpr)}, {"TNR", json_of(m.tnr)},
+                        {"FPR", json_of(m.fpr)},           {"F1", json_of(m.f1)},   {"outSNR", json_of(m.out_snr)},
+                        {"SNR_dB", json_of(m.snr_db)},     {"ESR", json_of(r.esr)}};
+      jm["roc"] = {{"swept", r.roc_sweep}, {"auc", json_of(r.roc.auc)}, {"points", nlohmann::json::array()}};
+      for (const auto& p : r.roc.points) jm["roc"]["points"].push_back({p.fpr, p.tpr});
+      jm["sweep"] = nlohmann::json::array();
+      for (std::size_t i = 0; i < r.sweep.size(); ++i)
+        jm["sweep"].push_back({{"value", r.sweep_values[i]}, {"TP", r.sweep[i].tp}, {"FP", r.sweep[i].fp}, {"TN", r.sweep[i].tn}, {"FN", r.sweep[i].fn}});
+      jm["kept"] = r.kept;
+      jm["events"] = r.events;
+      jm["seconds"] = r.seconds;
+      jm["mev_per_s"] = mev_per_s(r);
+      jm["timed_as"] = r.timed_as;
+      jm["windows"] = nlohmann::json::array();
+      for (std::size_t k = 0; k < r.windows.size(); ++k) {
+        const Confusion& c = r.windows[k];
+        const Measures w = measures(c);
+        const std::int64_t start = windows_start_us + static_cast<std::int64_t>(k) * window_us;
+        windows << '"' << g.name << "\",\"" << r.name << "\"," << start << ',' << c.tp << ',' << c.fp << ',' << c.tn << ',' << c.fn << ','
+                << cell(w.sr) << ',' << cell(w.nr) << '\n';
+        jm["windows"].push_back({{"start_us", start}, {"TP", c.tp}, {"FP", c.fp}, {"TN", c.tn}, {"FN", c.fn}, {"SR", json_of(w.sr)}, {"NR", json_of(w.nr)}});
+      }
+      jg["methods"].push_back(jm);
+    }
+    j["groups"].push_back(jg);
+  }
+  std::ofstream json(dir / "eval.json");
+  json << j.dump(1) << '\n';
+  if (!csv || !windows || !json) throw FormatError(csv_path, 0, "cannot write the tables into " + dir.string());
+}
+
+void write_roc_png(const std::filesystem::path& path, const std::vector<MethodResult>& results) {
+  Chart roc{"ROC on the scored events", "FPR (noise kept)", "TPR (signal kept)", 0.0, 1.0, 0.0, 1.0, true, {}};
+  for (const auto& r : results) {
+    if (r.roc.points.empty()) continue;
+    ChartSeries s{r.name + " (" + r.roc_sweep + ") AUC " + text(r.roc.auc, "%.3f"), {}, {}, r.roc_sweep != "score", r.roc_sweep != "score"};
+    for (const auto& p : r.roc.points) s.x.push_back(p.fpr), s.y.push_back(p.tpr);
+    roc.series.push_back(std::move(s));
+  }
+  write_charts_png(path.string(), {roc});
+}
+
+void write_sr_nr_png(const std::filesystem::path& path, const std::vector<MethodResult>& results, std::int64_t windows_start_us,
+                     std::int64_t window_us, std::int64_t t0_us) {
+  const std::string ms = text(static_cast<double>(window_us) / 1000.0, "%g");
+  Chart sr{"SR = TP/(TP+FP) per " + ms + " ms window", "time since the first event (s)", "SR", std::nullopt, std::nullopt, 0.0, 1.0, false, {}};
+  Chart nr{"NR = FN/(TN+FN) per " + ms + " ms window", "time since the first event (s)", "NR", std::nullopt, std::nullopt, 0.0, 1.0, false, {}};
+  for (const auto& r : results) {
+    ChartSeries s{r.name, {}, {}, false, false}, n{r.name, {}, {}, false, false};
+    for (std::size_t k = 0; k < r.windows.size(); ++k) {
+      const double t = static_cast<double>(windows_start_us - t0_us + static_cast<std::int64_t>(k) * window_us) / 1e6;
+      const Measures m = measures(r.windows[k]);
+      s.x.push_back(t), s.y.push_back(m.sr.value_or(NAN));
+      n.x.push_back(t), n.y.push_back(m.nr.value_or(NAN));
+    }
+    sr.series.push_back(std::move(s));
+    nr.series.push_back(std::move(n));
+  }
+  write_charts_png(path.string(), {sr, nr});
+}
+
+}  // namespace evd::app

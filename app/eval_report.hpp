@@ -1,0 +1,36 @@
+// What `evdenoise eval` prints and writes from its results: the paper's table, the field's
+// measures with each method's throughput and best setting, per-group accuracy and AUC (scene
+// tags of a graph-sample file), CSV and JSON, the ROC chart and SR/NR over time.
+#pragma once
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "pipeline/evaluation.hpp"
+
+namespace evd::app {
+
+// The results of every method on one group of scored events ("all", or a scene tag).
+struct ResultGroup {
+  std::string name;
+  std::vector<MethodResult> results;
+};
+
+void print_labelled_tables(const std::vector<MethodResult>& results);
+void print_unlabelled_table(const std::vector<MethodResult>& results);
+// Accuracy (default setting / best setting of the sweep) and AUC of every method in every group.
+void print_group_tables(const std::vector<ResultGroup>& groups);
+void print_notes(const std::vector<MethodResult>& results);
+
+// eval.csv (a row per group and method) and eval.json (`header` plus every method of every group
+// with its ROC points and, given `windows_start_us`, its windows; windows.csv likewise).
+void write_tables(const std::filesystem::path& dir, nlohmann::json header, const std::vector<ResultGroup>& groups,
+                  std::int64_t windows_start_us, std::int64_t window_us);
+void write_roc_png(const std::filesystem::path& path, const std::vector<MethodResult>& results);
+// SR and NR per window; times on the x axis from `t0_us`.
+void write_sr_nr_png(const std::filesystem::path& path, const std::vector<MethodResult>& results, std::int64_t windows_start_us,
+                     std::int64_t window_us, std::int64_t t0_us);
+
+}  // namespace evd::app
