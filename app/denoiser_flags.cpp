@@ -35,7 +35,7 @@ std::unique_ptr<Denoiser> DenoiserFlags::make(const Geometry& geometry, const st
 std::string DenoiserFlags::describe(const Geometry& geometry, const std::shared_ptr<const GnnTransformer>& shared) const {
   if (!filter.empty()) return "filter " + make_filter(filter, geometry)->describe();
   const ModelSpec& s = shared->spec();
-  return "model " + model + " (" + std::to_string(s.quantities) + "Q, " + std::to_string(s.layers) + " layers, L " + std::to_string(s.L) +
+  return "model " + model + " (" + s.name() + ", L " + std::to_string(s.L) +
          ", T " + std::to_string(s.T_us) + " us, N_max " + std::to_string(s.N_max) + ")";
 }
 

@@ -127,7 +127,7 @@ std::vector<MethodResult> evaluate_methods(const Evaluation& eval, const std::ve
     config.batch_size = a.batch;
     spdlog::info("{}[{}/{}] model {}", what, total, total, a.model);
     const ModelSpec& ms = model->spec();
-    results.push_back(eval.model("GNN-Transformer", "model " + a.model + " (" + std::to_string(ms.quantities) + "Q, " + std::to_string(ms.layers) + " layers)",
+    results.push_back(eval.model("GNN-Transformer", "model " + a.model + " (" + ms.name() + ")",
                                  model, config));
   }
   return results;

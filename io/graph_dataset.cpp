@@ -71,7 +71,7 @@ void write_graph_samples(const std::string& path, const GraphSamples& s) {
   const auto n = static_cast<hsize_t>(s.size());
   const auto k = static_cast<hsize_t>(s.N_max);
   if (s.x.size() != n * k || s.y.size() != n * k || s.t.size() != n * k || s.label.size() != n || s.split.size() != n ||
-      s.scene.size() != n || s.event_index.size() != n)
+      s.scene.size() != n || s.event_index.size() != n || (!s.p.empty() && s.p.size() != n * k))
     throw FormatError(path, 0, "graph samples of inconsistent sizes");
   Id file(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
   if (!file.ok()) throw FormatError(path, 0, "cannot create the HDF5 file");
@@ -81,6 +81,7 @@ void write_graph_samples(const std::string& path, const GraphSamples& s) {
   write_array(path, group.get(), "x", H5T_NATIVE_FLOAT, s.x, n, k);
   write_array(path, group.get(), "y", H5T_NATIVE_FLOAT, s.y, n, k);
   write_array(path, group.get(), "t", H5T_NATIVE_FLOAT, s.t, n, k);
+  if (!s.p.empty()) write_array(path, group.get(), "p", H5T_NATIVE_UINT8, s.p, n, k);
   write_array(path, group.get(), "nodes", H5T_NATIVE_UINT8, s.nodes, n, 0);
   write_array(path, group.get(), "label", H5T_NATIVE_UINT8, s.label, n, 0);
   write_array(path, group.get(), "split", H5T_NATIVE_UINT8, s.split, n, 0);
@@ -118,6 +119,7 @@ GraphSamples read_graph_samples(const std::string& path) {
   s.x = read_array<float>(path, group.get(), "x", H5T_NATIVE_FLOAT, n, k);
   s.y = read_array<float>(path, group.get(), "y", H5T_NATIVE_FLOAT, n, k);
   s.t = read_array<float>(path, group.get(), "t", H5T_NATIVE_FLOAT, n, k);
+  if (H5Lexists(group.get(), "p", H5P_DEFAULT) > 0) s.p = read_array<std::uint8_t>(path, group.get(), "p", H5T_NATIVE_UINT8, n, k);
   s.nodes = read_array<std::uint8_t>(path, group.get(), "nodes", H5T_NATIVE_UINT8, n, 0);
   s.label = read_array<std::uint8_t>(path, group.get(), "label", H5T_NATIVE_UINT8, n, 0);
   s.split = read_array<std::uint8_t>(path, group.get(), "split", H5T_NATIVE_UINT8, n, 0);

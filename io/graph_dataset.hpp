@@ -4,6 +4,7 @@
 // (0 train, 1 test) and where it came from. One HDF5 file:
 //
 //   /samples/x, /samples/y, /samples/t   float32 [n, N_max]  node features (unused nodes 0)
+//   /samples/p                           uint8   [n, N_max]  node polarity, 1 ON (absent in older files)
 //   /samples/nodes                       uint8   [n]         nodes in the graph, 1..N_max
 //   /samples/label                       uint8   [n]         1 real, 0 noise
 //   /samples/split                       uint8   [n]         0 train, 1 test
@@ -23,6 +24,7 @@ struct GraphSamples {
   std::int64_t T_us = 50'000;
   int N_max = 10;
   std::vector<float> x, y, t;  // sample i, node j at [i * N_max + j]
+  std::vector<std::uint8_t> p; // likewise; empty when the file has no polarity
   std::vector<std::uint8_t> nodes, label, split;
   std::vector<std::uint16_t> scene;
   std::vector<std::uint64_t> event_index;

@@ -40,8 +40,12 @@ int parse_int(const std::map<std::string, std::string>& meta, const std::string&
 
 }  // namespace
 
+std::string ModelSpec::name() const {
+  return std::to_string(quantities) + "Q, " + std::to_string(layers) + " layer" + (layers == 1 ? "" : "s") + (polarity ? ", polarity" : "");
+}
+
 std::map<std::string, std::vector<std::int64_t>> expected_tensors(const ModelSpec& spec) {
-  const std::int64_t k = spec.quantities;
+  const std::int64_t k = spec.width();
   std::map<std::string, std::vector<std::int64_t>> m;
   add_linear(m, "eventconv.linear", k, k);
   add_linear(m, "classifier", 2, k);
@@ -84,6 +88,10 @@ void GnnTransformer::build_from_tensors(const std::string& origin) {
   spec_.L = parse_int(meta, "L", origin);
   spec_.T_us = parse_int(meta, "T_us", origin);
   spec_.N_max = parse_int(meta, "N_max", origin);
+  const auto pol = meta.find("polarity");
+  if (pol != meta.end() && pol->second != "0" && pol->second != "1")
+    throw ModelError(origin + ": metadata 'polarity' = '" + pol->second + "' is not 0 or 1");
+  spec_.polarity = pol != meta.end() && pol->second == "1";
   const auto th = meta.find("threshold");
   if (th == meta.end()) throw ModelError(origin + ": metadata 'threshold' is missing");
   try {
@@ -99,7 +107,7 @@ void GnnTransformer::build_from_tensors(const std::string& origin) {
   if (spec_.N_max < 1 || spec_.N_max > 64) throw ModelError(origin + ": metadata 'N_max' must be 1..64");
   if (!(spec_.threshold >= 0.f && spec_.threshold <= 1.f)) throw ModelError(origin + ": metadata 'threshold' must be in [0, 1]");
   for (const auto& [key, value] : meta)
-    if (key != "quantities" && key != "layers" && key != "L" && key != "T_us" && key != "N_max" && key != "threshold")
+    if (key != "quantities" && key != "layers" && key != "L" && key != "T_us" && key != "N_max" && key != "threshold" && key != "polarity")
       spec_.extra_metadata[key] = value;
 
   const auto expected = expected_tensors(spec_);
@@ -186,6 +194,7 @@ GnnTransformer GnnTransformer::random(const ModelSpec& spec, std::uint64_t seed)
                    {"L", std::to_string(spec.L)}, {"T_us", std::to_string(spec.T_us)},
                    {"N_max", std::to_string(spec.N_max)}, {"threshold", std::to_string(spec.threshold)},
                    {"trained_on", "nothing: random initialisation, seed " + std::to_string(seed)}};
+  if (spec.polarity) file.metadata["polarity"] = "1";
   for (const auto& [k, v] : spec.extra_metadata) file.metadata[k] = v;
   return from_tensors(file, "random model");
 }
@@ -232,9 +241,10 @@ EIGEN_STRONG_INLINE Lane sigmoid(const Lane& z) { return 1.f / (1.f + (-z).exp()
 
 }  // namespace
 
-template <int K>
+template <int Q, bool P>
 // flatten: GCC leaves the layer helpers out of line otherwise, and their calls cost a third.
 __attribute__((flatten)) void GnnTransformer::score_tiles(const GraphBatch& batch, float* p_real, Trace* trace) const {
+  constexpr int K = Q + (P ? 1 : 0);
   const std::size_t stride = batch.capacity;
   const int n_max = batch.max_nodes;
   const auto load = [&](const std::vector<float>& f, int node, std::size_t first) {
@@ -246,8 +256,9 @@ __attribute__((flatten)) void GnnTransformer::score_tiles(const GraphBatch& batc
     for (std::size_t e = 0; e < GraphBatch::kTile; ++e) n[static_cast<Eigen::Index>(e)] = std::max<float>(1.f, batch.nodes[first + e]);
     const Lane inv_sqrt_n = n.rsqrt();
     const Lane x0 = load(batch.fx, 0, first), y0 = load(batch.fy, 0, first), t0 = load(batch.ft, 0, first);
+    [[maybe_unused]] const Lane p0 = P ? load(batch.fp, 0, first) : Lane::Zero();
     Lane spread_x, spread_y, spread_t;  // |node 0 - mean| / sqrt(N), the 6Q/7Q quantities
-    if constexpr (K >= 6) {
+    if constexpr (Q >= 6) {
       Lane mx = Lane::Zero(), my = Lane::Zero(), mt = Lane::Zero();
       for (int j = 0; j < n_max; ++j) {
         const Lane mask = (n > static_cast<float>(j)).template cast<float>();
@@ -270,13 +281,14 @@ __attribute__((flatten)) void GnnTransformer::score_tiles(const GraphBatch& batc
       q[0] = dx;
       q[1] = dy;
       q[2] = dt;
-      if constexpr (K == 4) q[3] = (dx.square() + dy.square() + dt.square()).sqrt();
-      if constexpr (K >= 6) {
+      if constexpr (Q == 4) q[3] = (dx.square() + dy.square() + dt.square()).sqrt();
+      if constexpr (Q >= 6) {
         q[3] = spread_x;
         q[4] = spread_y;
         q[5] = spread_t;
       }
-      if constexpr (K == 7) q[6] = (dx.square() + dy.square() + dt.square()).sqrt();
+      if constexpr (Q == 7) q[6] = (dx.square() + dy.square() + dt.square()).sqrt();
+      if constexpr (P) q[Q] = 1.f - (load(batch.fp, j, first) - p0).abs();  // 1: the event's polarity
       affine<K, K>(eventconv_.w, eventconv_.b, q, z);
       for (int i = 0; i < K; ++i) h[static_cast<std::size_t>(i)] += mask * sigmoid(z[static_cast<std::size_t>(i)]);
     }
@@ -335,14 +347,18 @@ void GnnTransformer::score(const GraphBatch& batch, float* p_real, Trace* trace)
   if (batch.capacity % GraphBatch::kTile != 0 || batch.max_nodes != spec_.N_max)
     throw std::invalid_argument("score: a batch of " + std::to_string(batch.max_nodes) + " nodes per graph for a model of " + std::to_string(spec_.N_max));
   if (trace) {
-    trace->h.resize(batch.size * static_cast<std::size_t>(spec_.quantities));
+    trace->h.resize(batch.size * static_cast<std::size_t>(spec_.width()));
     trace->logits.resize(2 * batch.size);
   }
-  switch (spec_.quantities) {
-    case 3: return score_tiles<3>(batch, p_real, trace);
-    case 4: return score_tiles<4>(batch, p_real, trace);
-    case 6: return score_tiles<6>(batch, p_real, trace);
-    default: return score_tiles<7>(batch, p_real, trace);
+  switch (spec_.quantities * 2 + (spec_.polarity ? 1 : 0)) {
+    case 6: return score_tiles<3, false>(batch, p_real, trace);
+    case 7: return score_tiles<3, true>(batch, p_real, trace);
+    case 8: return score_tiles<4, false>(batch, p_real, trace);
+    case 9: return score_tiles<4, true>(batch, p_real, trace);
+    case 12: return score_tiles<6, false>(batch, p_real, trace);
+    case 13: return score_tiles<6, true>(batch, p_real, trace);
+    case 14: return score_tiles<7, false>(batch, p_real, trace);
+    default: return score_tiles<7, true>(batch, p_real, trace);
   }
 }
 

@@ -21,12 +21,18 @@ namespace evd {
 
 struct ModelSpec {
   int quantities = 7;         // 3, 4, 6 or 7
+  // Beyond the paper: one more quantity per node, 1 when its polarity is the event's, 0 when not
+  // (metadata "polarity" = "1"; absent or "0" in the paper's models).
+  bool polarity = false;
   int layers = 2;             // encoder = decoder layers: 0 (Case I) .. 3 (Case IV)
   int L = 2;                  // the volume is (2L+1) x (2L+1) pixels
   std::int64_t T_us = 50'000; // and reaches T back in time
   int N_max = 10;             // nodes per graph, the event included
   float threshold = 0.5f;     // kept when p(real) >= threshold
   std::map<std::string, std::string> extra_metadata;  // what trained it, etc.
+
+  int width() const { return quantities + (polarity ? 1 : 0); }  // k: the model's feature width
+  std::string name() const;  // "7Q, 2 layers" (+ ", polarity")
 };
 
 class GnnTransformer {
@@ -66,7 +72,7 @@ class GnnTransformer {
     Norm norm1, norm2, norm3;
   };
   void build_from_tensors(const std::string& origin);
-  template <int K>
+  template <int Q, bool P>
   void score_tiles(const GraphBatch& batch, float* p_real, Trace* trace) const;
 
   ModelSpec spec_;

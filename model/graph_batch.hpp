@@ -24,8 +24,9 @@ struct GraphBatch {
   std::size_t size = 0;   // events in the batch
   std::size_t capacity = 0;  // events it has room for, a multiple of kTile; the stride of a node row
   std::vector<std::uint8_t> nodes;  // per event: 1..max_nodes
-  // Feature `f` of node `j` of event `e` at [j * capacity + e].
-  std::vector<float> fx, fy, ft;
+  // Feature `f` of node `j` of event `e` at [j * capacity + e]; fp is the node's polarity (1 ON,
+  // 0 OFF), read only by models that take polarity.
+  std::vector<float> fx, fy, ft, fp;
 
   void reset(int n_max, std::size_t cap) {
     max_nodes = n_max;
@@ -35,18 +36,21 @@ struct GraphBatch {
     fx.assign(capacity * static_cast<std::size_t>(n_max), 0.f);
     fy.assign(fx.size(), 0.f);
     ft.assign(fx.size(), 0.f);
+    fp.assign(fx.size(), 0.f);
   }
   // Node `node` of event `e`: a neighbour at (dx, dy) pixels from the event and `age_us` older
-  // (0 for the event itself), in a volume of half-width L and depth T.
-  void set_node(std::size_t e, int node, int dx, int dy, std::int64_t age_us, int L, std::int64_t T) {
+  // (0 for the event itself), of polarity `p`, in a volume of half-width L and depth T.
+  void set_node(std::size_t e, int node, int dx, int dy, std::int64_t age_us, int L, std::int64_t T, std::uint8_t p = 0) {
     const std::size_t i = static_cast<std::size_t>(node) * capacity + e;
     fx[i] = offset_feature(dx, L);
     fy[i] = offset_feature(dy, L);
     ft[i] = age_feature(age_us, T, age_scale(T));
+    fp[i] = static_cast<float>(p & 1);
   }
   float& x(int node, std::size_t e) { return fx[static_cast<std::size_t>(node) * capacity + e]; }
   float& y(int node, std::size_t e) { return fy[static_cast<std::size_t>(node) * capacity + e]; }
   float& t(int node, std::size_t e) { return ft[static_cast<std::size_t>(node) * capacity + e]; }
+  float& p(int node, std::size_t e) { return fp[static_cast<std::size_t>(node) * capacity + e]; }
   float x(int node, std::size_t e) const { return fx[static_cast<std::size_t>(node) * capacity + e]; }
   float y(int node, std::size_t e) const { return fy[static_cast<std::size_t>(node) * capacity + e]; }
   float t(int node, std::size_t e) const { return ft[static_cast<std::size_t>(node) * capacity + e]; }

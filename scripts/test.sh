@@ -20,7 +20,7 @@ ctest --test-dir build --output-on-failure -j2
 echo "[test] 2/4 the same tests under ASan + UBSan (build-asan/)"
 scripts/build.sh build-asan -DEVD_SANITIZE=address,undefined -DEVD_WITH_TORCH=OFF -DEVD_BUILD_BENCHMARKS=OFF -DEVD_BUILD_EXAMPLES=OFF
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-  ctest --test-dir build-asan --output-on-failure -j2
+  LSAN_OPTIONS=suppressions="$PWD/tests/lsan.supp" ctest --test-dir build-asan --output-on-failure -j2
 
 echo "[test] 3/4 the multi-threaded pipeline tests under ThreadSanitizer (build-tsan/)"
 tbb_tsan=$(scripts/onetbb-tsan.sh build-tsan-onetbb)

@@ -14,11 +14,13 @@ void GraphBuilder::append(GraphBatch& batch, const Event& e, const std::vector<N
   batch.fx[slot] = offset_[L];
   batch.fy[slot] = offset_[L];
   batch.ft[slot] = age_feature(0, window_.T_us, age_scale_);
+  batch.fp[slot] = static_cast<float>(e.p & 1);
   for (std::size_t j = 0; j < neighbours.size(); ++j) {
     const std::size_t i = (j + 1) * stride + slot;
     batch.fx[i] = offset_[static_cast<std::size_t>(neighbours[j].dx + window_.L)];
     batch.fy[i] = offset_[static_cast<std::size_t>(neighbours[j].dy + window_.L)];
     batch.ft[i] = age_feature(e.t - neighbours[j].t, window_.T_us, age_scale_);
+    batch.fp[i] = static_cast<float>(neighbours[j].p);
   }
 }
 

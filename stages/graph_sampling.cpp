@@ -65,6 +65,7 @@ void append_graph_samples(EventReader& reader, const std::vector<std::uint64_t>&
       out.x.push_back(batch.x(static_cast<int>(j), s));
       out.y.push_back(batch.y(static_cast<int>(j), s));
       out.t.push_back(batch.t(static_cast<int>(j), s));
+      out.p.push_back(static_cast<std::uint8_t>(batch.p(static_cast<int>(j), s)));
     }
     out.nodes.push_back(batch.nodes[s]);
     out.label.push_back(labels[s]);
@@ -79,6 +80,7 @@ std::vector<float> score_graph_samples(const GnnTransformer& model, const GraphS
   if (spec.N_max != samples.N_max || spec.L != samples.L || spec.T_us != samples.T_us)
     throw std::invalid_argument("the samples' window (L " + std::to_string(samples.L) + ", T " + std::to_string(samples.T_us) + " us, N_max " +
                                 std::to_string(samples.N_max) + ") is not the model's");
+  if (spec.polarity && samples.p.empty()) throw std::invalid_argument("the model takes polarity and these samples have none (an older file: rebuild it)");
   constexpr std::size_t kBatch = 4096;
   std::vector<float> p(samples.size());
   GraphBatch batch;
@@ -93,6 +95,7 @@ std::vector<float> score_graph_samples(const GnnTransformer& model, const GraphS
         batch.x(static_cast<int>(j), e) = samples.x[(first + e) * N + j];
         batch.y(static_cast<int>(j), e) = samples.y[(first + e) * N + j];
         batch.t(static_cast<int>(j), e) = samples.t[(first + e) * N + j];
+        if (!samples.p.empty()) batch.p(static_cast<int>(j), e) = samples.p[(first + e) * N + j];
       }
     }
     model.score(batch, p.data() + first);

@@ -24,7 +24,7 @@ NeighbourhoodIndex::NeighbourhoodIndex(const Geometry& geometry, const Window& w
   for (std::size_t x = 0; x < column_.size(); ++x)
     if (answered_columns.empty() || answered_columns[x]) column_[x] = answered_width_++;
   const std::size_t pixels = static_cast<std::size_t>(answered_width_) * static_cast<std::size_t>(geometry.height);
-  rings_.assign(pixels * static_cast<std::size_t>(ring_), Entry{kEmptyOffset, 0, 0});
+  rings_.assign(pixels * static_cast<std::size_t>(ring_), Entry{kEmptyOffset, 0, 0, 0});
   head_.assign(pixels, 0);
 }
 
@@ -61,7 +61,7 @@ void NeighbourhoodIndex::insert(const Event& e) {
     if (const int c = column_[static_cast<std::size_t>(x)]; c >= 0) columns[n_columns++] = static_cast<std::size_t>(c);
   if (n_columns == 0) return;
   const auto ring = static_cast<std::uint8_t>(ring_);
-  const Entry entry{static_cast<std::int32_t>(e.t - base_), e.x, e.y};
+  const Entry entry{static_cast<std::int32_t>(e.t - base_), e.x, static_cast<std::uint16_t>(e.y), static_cast<std::uint16_t>(e.p & 1)};
   const auto width = static_cast<std::size_t>(answered_width_);
   const int y0 = std::max(0, e.y - L), y1 = std::min(geometry_.height - 1, e.y + L);
   std::uint8_t* heads = head_.data() + static_cast<std::size_t>(y0) * width;
@@ -85,7 +85,8 @@ void NeighbourhoodIndex::query(const Event& e, std::vector<Neighbour>& out) cons
   for (int n = 0; n < ring_; ++n) {
     const Entry& n_entry = ring[k];
     if (n_entry.t < oldest) break;  // older ones follow, and empty entries are older than all
-    out.push_back({base_ + n_entry.t, static_cast<std::int16_t>(n_entry.x - e.x), static_cast<std::int16_t>(n_entry.y - e.y)});
+    out.push_back({base_ + n_entry.t, static_cast<std::int16_t>(n_entry.x - e.x), static_cast<std::int16_t>(n_entry.y - e.y),
+                   static_cast<std::uint8_t>(n_entry.p)});
     if (++k == ring_) k = 0;
   }
 }

@@ -25,6 +25,7 @@ struct Window {
 struct Neighbour {
   std::int64_t t;
   std::int16_t dx, dy;
+  std::uint8_t p;  // its polarity
 };
 
 class NeighbourhoodIndex {
@@ -42,7 +43,8 @@ class NeighbourhoodIndex {
   // cache holds.
   struct Entry {
     std::int32_t t;
-    std::int16_t x, y;
+    std::int16_t x;
+    std::uint16_t y : 15, p : 1;  // the polarity bit beside the row keeps an entry at 8 bytes
   };
   std::size_t slot_of(int x, int y) const;
   void rebase(std::int64_t t);

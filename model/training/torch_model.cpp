@@ -5,8 +5,8 @@
 namespace evd {
 
 GraphTensors GraphTensors::index(const torch::Tensor& rows) const {
-  return {fx.index_select(0, rows), fy.index_select(0, rows), ft.index_select(0, rows), nodes.index_select(0, rows),
-          labels.index_select(0, rows)};
+  return {fx.index_select(0, rows), fy.index_select(0, rows), ft.index_select(0, rows), fp.index_select(0, rows),
+          nodes.index_select(0, rows), labels.index_select(0, rows)};
 }
 
 GraphTensors to_tensors(const GraphSamples& s, int split) {
@@ -15,15 +15,16 @@ GraphTensors to_tensors(const GraphSamples& s, int split) {
     if (split < 0 || s.split[i] == split) rows.push_back(static_cast<std::int64_t>(i));
   const auto n = static_cast<std::int64_t>(rows.size());
   const std::int64_t N = s.N_max;
-  GraphTensors g{torch::empty({n, N}), torch::empty({n, N}), torch::empty({n, N}), torch::empty({n}, torch::kInt64),
+  GraphTensors g{torch::empty({n, N}), torch::empty({n, N}), torch::empty({n, N}), torch::zeros({n, N}), torch::empty({n}, torch::kInt64),
                  torch::empty({n}, torch::kInt64)};
-  auto fx = g.fx.accessor<float, 2>(), fy = g.fy.accessor<float, 2>(), ft = g.ft.accessor<float, 2>();
+  auto fx = g.fx.accessor<float, 2>(), fy = g.fy.accessor<float, 2>(), ft = g.ft.accessor<float, 2>(), fp = g.fp.accessor<float, 2>();
   auto nodes = g.nodes.accessor<std::int64_t, 1>(), labels = g.labels.accessor<std::int64_t, 1>();
   for (std::int64_t r = 0; r < n; ++r) {
     const auto i = static_cast<std::size_t>(rows[static_cast<std::size_t>(r)]);
     for (std::int64_t j = 0; j < N; ++j) {
       const std::size_t at = i * static_cast<std::size_t>(N) + static_cast<std::size_t>(j);
       fx[r][j] = s.x[at], fy[r][j] = s.y[at], ft[r][j] = s.t[at];
+      if (!s.p.empty()) fp[r][j] = static_cast<float>(s.p[at]);
     }
     nodes[r] = s.nodes[i];
     labels[r] = s.label[i];
@@ -32,8 +33,8 @@ GraphTensors to_tensors(const GraphSamples& s, int split) {
 }
 
 TorchGnnTransformerImpl::TorchGnnTransformerImpl(const ModelSpec& spec, double dropout) : spec_(spec) {
-  const int k = spec.quantities;
-  if (k != 3 && k != 4 && k != 6 && k != 7) throw std::invalid_argument("quantities must be 3, 4, 6 or 7");
+  const int q = spec.quantities, k = spec.width();
+  if (q != 3 && q != 4 && q != 6 && q != 7) throw std::invalid_argument("quantities must be 3, 4, 6 or 7");
   if (spec.layers < 0 || spec.layers > 3) throw std::invalid_argument("layers must be 0..3");
   torch::nn::Sequential conv;
   conv->push_back("linear", torch::nn::Linear(k, k));
@@ -67,6 +68,7 @@ torch::Tensor TorchGnnTransformerImpl::quantities(const GraphTensors& g) const {
     q.push_back(spread(g.ft));
   }
   if (spec_.quantities == 7) q.push_back((dx * dx + dy * dy + dt * dt).sqrt());
+  if (spec_.polarity) q.push_back(1 - (g.fp - own(g.fp)).abs());  // 1: the event's polarity
   return torch::stack(q, 2);  // [B, N, k]
 }
 
@@ -98,6 +100,7 @@ TensorFile TorchGnnTransformerImpl::export_tensors(const std::map<std::string, s
   file.metadata = {{"quantities", std::to_string(spec_.quantities)}, {"layers", std::to_string(spec_.layers)},
                    {"L", std::to_string(spec_.L)}, {"T_us", std::to_string(spec_.T_us)},
                    {"N_max", std::to_string(spec_.N_max)}, {"threshold", std::to_string(spec_.threshold)}};
+  if (spec_.polarity) file.metadata["polarity"] = "1";
   for (const auto& [k, v] : metadata) file.metadata[k] = v;
   return file;
 }

@@ -11,9 +11,10 @@
 
 namespace evd {
 
-// A batch of graphs as tensors: node features [B, N_max], node counts [B], labels [B].
+// A batch of graphs as tensors: node features and polarities [B, N_max] (polarity zeros when
+// the samples have none), node counts [B], labels [B].
 struct GraphTensors {
-  torch::Tensor fx, fy, ft, nodes, labels;
+  torch::Tensor fx, fy, ft, fp, nodes, labels;
   std::int64_t size() const { return nodes.size(0); }
   GraphTensors index(const torch::Tensor& rows) const;
 };

@@ -40,6 +40,7 @@ TrainResult train_model(const GraphSamples& samples, const TrainConfig& config, 
   spec.T_us = samples.T_us;
   spec.N_max = samples.N_max;
 
+  if (spec.polarity && samples.p.empty()) throw std::invalid_argument("a polarity model needs samples with polarity (an older file: rebuild it)");
   const GraphTensors train_split = to_tensors(samples, 0);
   if (train_split.size() < 20) throw std::invalid_argument("training needs at least 20 train samples, the data has " + std::to_string(train_split.size()));
   const torch::Tensor order = torch::randperm(train_split.size(), torch::kInt64);

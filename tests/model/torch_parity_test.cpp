@@ -1,6 +1,6 @@
 // The libtorch twin of the model (model/training/): it reproduces PyTorch's golden vectors; the
 // Eigen forward pass equals its forward pass within 1e-5 on 10 000 real graph samples for every
-// Case and quantity subset; and training learns, exports a file the pipeline loads, and gives
+// Case and quantity subset, with and without the polarity quantity; and training learns, exports a file the pipeline loads, and gives
 // the same weights for the same seed. Built only when libtorch is found.
 #include <gtest/gtest.h>
 
@@ -90,12 +90,14 @@ TEST(TorchTwin, EigenForwardEqualsLibtorchOnTenThousandRealGraphsForEveryCase) {
   if (s.size() == 0) GTEST_SKIP() << "shared recording absent: ../shared/data/emlb-demo-davis346/demo-01.aedat4";
   ASSERT_EQ(s.size(), 10'000u);
   const GraphTensors g = to_tensors(s);
+  for (const bool polarity : {false, true})
   for (const int q : {3, 4, 6, 7})
     for (int layers = 0; layers <= 3; ++layers) {
-      torch::manual_seed(static_cast<std::uint64_t>(10 * q + layers));
+      torch::manual_seed(static_cast<std::uint64_t>(100 * polarity + 10 * q + layers));
       ModelSpec spec;
       spec.quantities = q;
       spec.layers = layers;
+      spec.polarity = polarity;
       TorchGnnTransformer twin(spec, 0.0);
       const GnnTransformer eigen = GnnTransformer::from_tensors(twin->export_tensors({}), "exported");
       const std::vector<float> p = score_graph_samples(eigen, s);
@@ -103,7 +105,16 @@ TEST(TorchTwin, EigenForwardEqualsLibtorchOnTenThousandRealGraphsForEveryCase) {
       const float* e = expected.data_ptr<float>();
       double worst = 0;
       for (std::size_t i = 0; i < p.size(); ++i) worst = std::max(worst, std::abs(static_cast<double>(p[i]) - e[i]));
-      EXPECT_LE(worst, 1e-5) << q << "Q, " << layers << " layers";
+      EXPECT_LE(worst, 1e-5) << spec.name();
+      if (polarity) {  // the quantity matters: flipping every neighbour's polarity changes scores
+        GraphSamples flipped = s;
+        for (std::size_t i = 0; i < flipped.p.size(); ++i)
+          if (i % static_cast<std::size_t>(s.N_max) != 0) flipped.p[i] ^= 1;
+        const std::vector<float> f = score_graph_samples(eigen, flipped);
+        double moved = 0;
+        for (std::size_t i = 0; i < p.size(); ++i) moved = std::max(moved, std::abs(static_cast<double>(p[i]) - f[i]));
+        EXPECT_GT(moved, 1e-4) << spec.name();
+      }
     }
 }
 

@@ -23,7 +23,8 @@ inline std::vector<Neighbour> brute_force_neighbours(const std::vector<Event>& e
   if (inside.size() > static_cast<std::size_t>(w.N_max - 1)) inside.resize(static_cast<std::size_t>(w.N_max - 1));
   std::vector<Neighbour> all;
   for (const std::size_t j : inside)
-    all.push_back({events[j].t, static_cast<std::int16_t>(events[j].x - e.x), static_cast<std::int16_t>(events[j].y - e.y)});
+    all.push_back({events[j].t, static_cast<std::int16_t>(events[j].x - e.x), static_cast<std::int16_t>(events[j].y - e.y),
+                   static_cast<std::uint8_t>(events[j].p & 1)});
   return all;
 }
 

@@ -54,7 +54,11 @@ TEST(GraphSampling, GraphsEqualTheBruteForceVolumeAndTheFileRoundTrips) {
     for (int j = 0; j < w.N_max; ++j) {
       ASSERT_EQ(samples.x[s * 10 + static_cast<std::size_t>(j)], ref.x(j, 0));
       ASSERT_EQ(samples.t[s * 10 + static_cast<std::size_t>(j)], ref.t(j, 0));
+      if (j < samples.nodes[s]) {
+        ASSERT_EQ(samples.p[s * 10 + static_cast<std::size_t>(j)], ref.p(j, 0)) << "sample " << s << " node " << j;
+      }
     }
+    EXPECT_EQ(samples.p[s * 10], stream.events[i].p);  // node 0 is the event itself
     if (samples.split[s] == 0) ++(samples.label[s] == kReal ? train_real : train_noise);
   }
   EXPECT_EQ(train_real, 160u);
@@ -63,6 +67,7 @@ TEST(GraphSampling, GraphsEqualTheBruteForceVolumeAndTheFileRoundTrips) {
   const GraphSamples back = read_graph_samples(dir.file("d.h5"));
   EXPECT_EQ(back.x, samples.x);
   EXPECT_EQ(back.t, samples.t);
+  EXPECT_EQ(back.p, samples.p);
   EXPECT_EQ(back.nodes, samples.nodes);
   EXPECT_EQ(back.split, samples.split);
   EXPECT_EQ(back.event_index, samples.event_index);

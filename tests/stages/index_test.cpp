@@ -9,7 +9,7 @@
 namespace evd {
 namespace {
 
-bool same(const Neighbour& a, const Neighbour& b) { return a.t == b.t && a.dx == b.dx && a.dy == b.dy; }
+bool same(const Neighbour& a, const Neighbour& b) { return a.t == b.t && a.dx == b.dx && a.dy == b.dy && a.p == b.p; }
 
 TEST(NeighbourhoodIndex, SingleIndexEqualsBruteForce) {
   const Geometry g{40, 30};
