@@ -6,6 +6,8 @@ target_link_libraries(evdenoise_cli PRIVATE evdenoise::evdenoise CLI11::CLI11 nl
 if(Torch_FOUND)
   target_sources(evdenoise_cli PRIVATE train_command.cpp)
   target_link_libraries(evdenoise_cli PRIVATE evdenoise_training)
-  target_compile_definitions(evdenoise_cli PRIVATE EVD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
+# The shipped model is found beside the installed program, or in this source tree.
+target_compile_definitions(evdenoise_cli PRIVATE EVD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+install(FILES ${PROJECT_SOURCE_DIR}/data/models/default.safetensors ${PROJECT_SOURCE_DIR}/data/models/README.md DESTINATION share/evdenoise/models)
 install(TARGETS evdenoise_cli RUNTIME DESTINATION bin)

@@ -1,11 +1,24 @@
 #include "app/denoiser_flags.hpp"
 
+#include <filesystem>
+
 #include "stages/filters/event_filter.hpp"
 
 namespace evd::app {
 
+std::string default_model_path() {
+  namespace fs = std::filesystem;
+  std::error_code error;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", error);
+  const fs::path installed = error ? fs::path() : exe.parent_path().parent_path() / "share/evdenoise/models/default.safetensors";
+  const fs::path source = fs::path(EVD_SOURCE_DIR) / "data/models/default.safetensors";
+  for (const fs::path& p : {installed, source})
+    if (!p.empty() && fs::exists(p)) return p.string();
+  throw CLI::RequiredError("--model or --filter (the shipped model is in neither " + installed.string() + " nor " + source.string() + ")");
+}
+
 void DenoiserFlags::add_to(CLI::App& c) {
-  auto* m = c.add_option("--model", model, "model file (.safetensors)");
+  auto* m = c.add_option("--model", model, "model file (.safetensors; default: the shipped model, data/models/default.safetensors)");
   auto* f = c.add_option("--filter", filter,
                          "a classical filter instead of the model: baf, nnb, liu, khodamoradi, yang, stcf, refractory, hotpixel, "
                          "with :key=value parameters, several chained with commas (e.g. hotpixel,stcf:k=3,dt=2000)");
@@ -23,8 +36,7 @@ void DenoiserFlags::add_to(CLI::App& c) {
 
 std::shared_ptr<const GnnTransformer> DenoiserFlags::load_model() const {
   if (!filter.empty()) return nullptr;
-  if (model.empty()) throw CLI::RequiredError("--model or --filter (no trained model ships yet)");
-  return std::make_shared<const GnnTransformer>(GnnTransformer::load(model));
+  return std::make_shared<const GnnTransformer>(GnnTransformer::load(model_path()));
 }
 
 std::unique_ptr<Denoiser> DenoiserFlags::make(const Geometry& geometry, const std::shared_ptr<const GnnTransformer>& shared) const {
@@ -35,9 +47,11 @@ std::unique_ptr<Denoiser> DenoiserFlags::make(const Geometry& geometry, const st
 std::string DenoiserFlags::describe(const Geometry& geometry, const std::shared_ptr<const GnnTransformer>& shared) const {
   if (!filter.empty()) return "filter " + make_filter(filter, geometry)->describe();
   const ModelSpec& s = shared->spec();
-  return "model " + model + " (" + s.name() + ", L " + std::to_string(s.L) +
+  return "model " + model_path() + " (" + s.name() + ", L " + std::to_string(s.L) +
          ", T " + std::to_string(s.T_us) + " us, N_max " + std::to_string(s.N_max) + ")";
 }
+
+std::string DenoiserFlags::model_path() const { return model.empty() ? default_model_path() : model; }
 
 DenoiserConfig DenoiserFlags::config(const Geometry& geometry) const {
   DenoiserConfig c;

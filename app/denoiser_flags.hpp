@@ -9,6 +9,11 @@
 
 namespace evd::app {
 
+// The shipped model: beside the installed program (../share/evdenoise/models/default.safetensors)
+// or in the source tree it was built from (data/models/default.safetensors). Throws
+// CLI::RequiredError naming both places when neither holds it.
+std::string default_model_path();
+
 struct DenoiserFlags {
   std::string model;
   std::string filter;  // a classical filter spec instead of the model
@@ -21,9 +26,10 @@ struct DenoiserFlags {
   std::int64_t deadline_us = DenoiserConfig{}.deadline.count();
   float threshold = -1;
 
-  // --model and --filter: exactly one must be given (checked when the command runs).
+  // --model or --filter; with neither, the shipped model (default_model_path()).
   void add_to(CLI::App& command);
   std::shared_ptr<const GnnTransformer> load_model() const;
+  std::string model_path() const;  // --model, or the shipped model
   // A fresh denoiser: the model, loaded once and shared, or a new instance of the filter.
   std::unique_ptr<Denoiser> make(const Geometry& geometry, const std::shared_ptr<const GnnTransformer>& model) const;
   // What decides: "model FILE (7Q, 2 layers, ...)" or the filter with its parameters.

@@ -10,13 +10,6 @@
 namespace evd::app {
 namespace {
 
-std::string text(const Measure& m, const char* format = "%.4f") {
-  if (!m) return "undefined";
-  char buf[32];
-  std::snprintf(buf, sizeof buf, format, *m);
-  return buf;
-}
-
 nlohmann::json json_of(const Measure& m) { return m ? nlohmann::json(*m) : nlohmann::json(nullptr); }
 
 std::string auc_text(const MethodResult& r) {
@@ -33,8 +26,6 @@ std::string best_text(const MethodResult& r) {
 }
 
 double mev_per_s(const MethodResult& r) { return r.seconds > 0 ? static_cast<double>(r.events) / r.seconds / 1e6 : 0.0; }
-
-std::string percent(const Measure& m) { return m ? text(*m * 100, "%.2f") + "%" : "undefined"; }
 
 }  // namespace
 

@@ -3,6 +3,8 @@
 #include <charconv>
 #include <chrono>
 #include <cstdio>
+#include <deque>
+#include <mutex>
 #include <spdlog/spdlog.h>
 #include <tbb/global_control.h>
 
@@ -13,6 +15,7 @@
 #include "io/reader.hpp"
 #include "io/writer.hpp"
 #include "pipeline/denoiser.hpp"
+#include "stages/metrics.hpp"
 
 namespace evd::app {
 namespace {
@@ -69,7 +72,18 @@ Runner add_filter_command(CLI::App& app) {
     std::unique_ptr<DecisionLog> log;
     if (!a->decisions.empty()) log = std::make_unique<DecisionLog>(a->decisions);
     EventChunk kept;
+    // Labels wait here, in input order, for their decisions, which come from pipeline threads.
+    std::mutex labels_mutex;
+    std::deque<std::uint8_t> pending_labels;
+    Confusion confusion;
     denoiser->set_callback([&](std::span<const Event> events, std::span<const Decision> decisions) {
+      if (reader->has_labels()) {
+        const std::lock_guard lock(labels_mutex);
+        for (std::size_t i = 0; i < decisions.size(); ++i) {
+          if (decisions[i].valid) confusion.add(pending_labels.front() == kReal, decisions[i].keep != 0);
+          pending_labels.pop_front();
+        }
+      }
       kept.events.clear();
       for (std::size_t i = 0; i < events.size(); ++i)
         if (decisions[i].keep) kept.events.push_back(events[i]);
@@ -82,6 +96,10 @@ Runner add_filter_command(CLI::App& app) {
     int status = 0;
     try {
       while (reader->read(chunk)) {
+        if (reader->has_labels()) {
+          const std::lock_guard lock(labels_mutex);
+          pending_labels.insert(pending_labels.end(), chunk.labels.begin(), chunk.labels.end());
+        }
         denoiser->push(chunk.events);
         progress.update(reader->bytes_read(), denoiser->counts().in);
       }
@@ -103,6 +121,13 @@ Runner add_filter_command(CLI::App& app) {
                 static_cast<unsigned long long>(c.removed - c.invalid), static_cast<unsigned long long>(invalid),
                 static_cast<unsigned long long>(reader->stats().out_of_geometry), static_cast<unsigned long long>(c.invalid));
     std::printf("decided by  %s\n", a->denoiser.describe(reader->geometry(), model).c_str());
+    if (reader->has_labels()) {
+      const Measures m = measures(confusion);
+      std::printf("labels      TP %llu  FP %llu  TN %llu  FN %llu: accuracy %s, signal kept (TPR) %s, noise removed (TNR) %s\n",
+                  static_cast<unsigned long long>(confusion.tp), static_cast<unsigned long long>(confusion.fp),
+                  static_cast<unsigned long long>(confusion.tn), static_cast<unsigned long long>(confusion.fn),
+                  percent(m.accuracy).c_str(), percent(m.tpr).c_str(), percent(m.tnr).c_str());
+    }
     std::printf("wall time   %.3f s\nthroughput  %.3f Mev/s (%s mode, batch %zu, %d threads)\n", seconds,
                 seconds > 0 ? static_cast<double>(c.in) / seconds / 1e6 : 0.0,
                 denoiser->config().mode == Mode::sequential ? "sequential" : "batch", denoiser->config().batch_size,

@@ -28,13 +28,6 @@ std::string source_commit() {
   return s.empty() ? "unknown" : s;
 }
 
-std::string percent(const Measure& m) {
-  if (!m) return "undefined";
-  char buf[16];
-  std::snprintf(buf, sizeof buf, "%.2f%%", *m * 100);
-  return buf;
-}
-
 // The test split, scored by a model: its confusion, accuracy and AUC overall and per scene tag.
 void report_test_split(const GnnTransformer& model, const GraphSamples& samples) {
   const std::vector<float> p = score_graph_samples(model, samples);

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <optional>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "io/event.hpp"
@@ -24,6 +25,9 @@ struct Confusion {
 };
 
 using Measure = std::optional<double>;  // nullopt: undefined (a zero denominator)
+// A measure as text: printf `format` of its value ("%.4f"), or "undefined"; percent() as "87.25%".
+std::string text(const Measure& m, const char* format = "%.4f");
+std::string percent(const Measure& m);
 
 struct Measures {
   // The paper's: accuracy (TP+TN)/all; SR = TP/(TP+FP); NR = FN/(TN+FN); SNR = TP/FN, as the

@@ -246,5 +246,26 @@ TEST(EvalCommand, PrintsBothTablesAndWritesTablesPlotsAndRenders) {
   EXPECT_NE(test::run_cli("eval " + dir.file("missing.h5")), 0);
 }
 
+TEST(FilterCommand, UsesTheShippedModelByDefaultAndScoresLabelledInput) {
+  test::ScratchDir dir;
+  const LabelledStream s = bar_in_noise();
+  EventChunk chunk;
+  chunk.events = s.events;
+  chunk.labels = s.labels;
+  test::write_events(dir.file("bar.h5"), chunk, kG);
+  std::string out;
+  ASSERT_EQ(test::run_cli("filter " + dir.file("bar.h5") + " " + dir.file("kept.h5"), &out), 0) << out;
+  EXPECT_NE(out.find("data/models/default.safetensors (7Q, 2 layers, polarity"), std::string::npos) << out;
+  // The accuracy line counts every event once: TP + FP + TN + FN is the stream.
+  const auto at = out.find("labels      TP ");
+  ASSERT_NE(at, std::string::npos) << out;
+  unsigned long long tp = 0, fp = 0, tn = 0, fn = 0;
+  ASSERT_EQ(std::sscanf(out.c_str() + at, "labels      TP %llu  FP %llu  TN %llu  FN %llu", &tp, &fp, &tn, &fn), 4) << out;
+  EXPECT_EQ(tp + fp + tn + fn, s.events.size());
+  // A bar in sparse noise: the shipped model keeps most of it and removes most of the noise.
+  EXPECT_GT(static_cast<double>(tp) / static_cast<double>(tp + fn), 0.8);
+  EXPECT_GT(static_cast<double>(tn) / static_cast<double>(tn + fp), 0.8);
+}
+
 }  // namespace
 }  // namespace evd
