@@ -207,7 +207,7 @@ int evaluate_dataset(const EvalArgs& a, const std::vector<std::string>& filters,
     const LabelledStream stream = read_stream(scene.path, a.reader.options(), status);
     if (status != 0) throw FormatError(scene.path, 0, "scene " + std::to_string(s) + " of " + a.dataset + " cannot be read whole");
     if (stream.labels.empty()) throw FormatError(scene.path, 0, "scene " + std::to_string(s) + " of " + a.dataset + " has no labels");
-    if (s == 0) check_filters(filters, stream.geometry);
+    if (every.empty()) check_filters(filters, stream.geometry);
     EvaluationOptions o = options_of(a);
     o.protocol = Protocol::chosen;
     o.warmup_us = 0;
