@@ -28,15 +28,15 @@ std::string source_commit() {
   return s.empty() ? "unknown" : s;
 }
 
-// The test split, scored by a model: its confusion, accuracy and AUC overall and per scene tag.
-void report_test_split(const GnnTransformer& model, const GraphSamples& samples) {
-  const std::vector<float> p = score_graph_samples(model, samples);
+// One split (0 train, 1 test), scored by a model: its confusion, accuracy and AUC overall and per
+// scene tag.
+void report_split(const GnnTransformer& model, const GraphSamples& samples, const std::vector<float>& p, int split) {
   std::map<std::string, Confusion> by_tag;
   Confusion all;
   std::vector<float> scores;
   std::vector<std::uint8_t> labels;
   for (std::size_t i = 0; i < samples.size(); ++i) {
-    if (samples.split[i] != 1) continue;
+    if (samples.split[i] != split) continue;
     const bool real = samples.label[i] == kReal, kept = p[i] >= model.spec().threshold;
     all.add(real, kept);
     const auto& scene = samples.scenes.at(samples.scene[i]);
@@ -44,7 +44,8 @@ void report_test_split(const GnnTransformer& model, const GraphSamples& samples)
     scores.push_back(p[i]);
     labels.push_back(samples.label[i]);
   }
-  std::printf("\ntest split (never seen in training), threshold %.2f:\n", static_cast<double>(model.spec().threshold));
+  std::printf(split == 1 ? "\ntest split (never seen in training), threshold %.2f:\n" : "\ntrain split (validation hold-out included), threshold %.2f:\n",
+              static_cast<double>(model.spec().threshold));
   std::printf("%-24s %8s %8s %8s %8s %10s\n", "scenes", "TP", "FP", "TN", "FN", "accuracy");
   for (const auto& [tag, c] : by_tag)
     std::printf("%-24s %8llu %8llu %8llu %8llu %10s\n", tag.c_str(), static_cast<unsigned long long>(c.tp), static_cast<unsigned long long>(c.fp),
@@ -114,7 +115,9 @@ Runner add_train_command(CLI::App& app) {
     write_safetensors(a->out, result.weights);
     const GnnTransformer model = GnnTransformer::load(a->out);  // what the pipeline will load
     std::printf("wrote       %s (commit %s)\n", a->out.c_str(), commit.c_str());
-    report_test_split(model, samples);
+    const std::vector<float> p = score_graph_samples(model, samples);
+    report_split(model, samples, p, 0);
+    report_split(model, samples, p, 1);
     return 0;
   };
 }
