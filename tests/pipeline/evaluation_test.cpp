@@ -43,6 +43,16 @@ LabelledStream bar_in_noise() {
   return s;
 }
 
+// The same stream, written to `path` with its labels, for the command-line tests.
+LabelledStream write_bar_in_noise(const std::string& path) {
+  LabelledStream s = bar_in_noise();
+  EventChunk chunk;
+  chunk.events = s.events;
+  chunk.labels = s.labels;
+  test::write_events(path, chunk, kG);
+  return s;
+}
+
 std::size_t count_real(const LabelledStream& s, const std::vector<std::uint8_t>& mask) {
   std::size_t n = 0;
   for (std::size_t i = 0; i < mask.size(); ++i) n += mask[i] && s.labels[i] == kReal;
@@ -207,11 +217,7 @@ TEST(FilterSweep, SweepsTheLastFiltersTimeParameterAroundItsValue) {
 
 TEST(EvalCommand, PrintsBothTablesAndWritesTablesPlotsAndRenders) {
   test::ScratchDir dir;
-  const LabelledStream s = bar_in_noise();
-  EventChunk chunk;
-  chunk.events = s.events;
-  chunk.labels = s.labels;
-  test::write_events(dir.file("bar.h5"), chunk, kG);
+  const LabelledStream s = write_bar_in_noise(dir.file("bar.h5"));
   std::string out;
   ASSERT_EQ(test::run_cli("eval " + dir.file("bar.h5") + " --filters nnb,stcf:k=1,dt=5000,hotpixel+baf --out " + dir.file("e"), &out), 0) << out;
   EXPECT_NE(out.find("accuracy"), std::string::npos) << out;
@@ -248,11 +254,7 @@ TEST(EvalCommand, PrintsBothTablesAndWritesTablesPlotsAndRenders) {
 
 TEST(FilterCommand, UsesTheShippedModelByDefaultAndScoresLabelledInput) {
   test::ScratchDir dir;
-  const LabelledStream s = bar_in_noise();
-  EventChunk chunk;
-  chunk.events = s.events;
-  chunk.labels = s.labels;
-  test::write_events(dir.file("bar.h5"), chunk, kG);
+  const LabelledStream s = write_bar_in_noise(dir.file("bar.h5"));
   std::string out;
   ASSERT_EQ(test::run_cli("filter " + dir.file("bar.h5") + " " + dir.file("kept.h5"), &out), 0) << out;
   EXPECT_NE(out.find("data/models/default.safetensors (7Q, 2 layers, polarity"), std::string::npos) << out;
