@@ -14,7 +14,7 @@ nlohmann::json json_of(const Measure& m) { return m ? nlohmann::json(*m) : nlohm
 
 std::string auc_text(const MethodResult& r) {
   if (r.roc_sweep.empty()) return "no sweep";
-  return text(r.roc.auc, "%.3f") + " (" + r.roc_sweep + ")";
+  return measure_text(r.roc.auc, "%.3f") + " (" + r.roc_sweep + ")";
 }
 
 std::string best_text(const MethodResult& r) {
@@ -39,10 +39,10 @@ void print_labelled_tables(const std::vector<MethodResult>& results) {
               "outSNR", "SNR dB", "AUC (swept)", "best accuracy", "ESR", "Mev/s");
   for (const auto& r : results) {
     const Measures m = measures(r.confusion);
-    std::printf("%-28s %6s %6s %6s %6s %6s %6s %9s %8s %7s %16s %20s %6s %8.2f\n", r.name.c_str(), text(m.tpr, "%.3f").c_str(),
-                text(m.tnr, "%.3f").c_str(), text(m.fpr, "%.3f").c_str(), text(m.f1, "%.3f").c_str(), text(m.sr, "%.3f").c_str(),
-                text(m.nr, "%.3f").c_str(), text(m.paper_snr, "%.2f").c_str(), text(m.out_snr, "%.2f").c_str(), text(m.snr_db, "%.1f").c_str(),
-                auc_text(r).c_str(), best_text(r).c_str(), text(r.esr, "%.2f").c_str(), mev_per_s(r));
+    std::printf("%-28s %6s %6s %6s %6s %6s %6s %9s %8s %7s %16s %20s %6s %8.2f\n", r.name.c_str(), measure_text(m.tpr, "%.3f").c_str(),
+                measure_text(m.tnr, "%.3f").c_str(), measure_text(m.fpr, "%.3f").c_str(), measure_text(m.f1, "%.3f").c_str(), measure_text(m.sr, "%.3f").c_str(),
+                measure_text(m.nr, "%.3f").c_str(), measure_text(m.paper_snr, "%.2f").c_str(), measure_text(m.out_snr, "%.2f").c_str(), measure_text(m.snr_db, "%.1f").c_str(),
+                auc_text(r).c_str(), best_text(r).c_str(), measure_text(r.esr, "%.2f").c_str(), mev_per_s(r));
   }
 }
 
@@ -51,7 +51,7 @@ void print_unlabelled_table(const std::vector<MethodResult>& results) {
   std::printf("\n%-28s %10s %8s %6s %9s\n", "method", "kept", "kept %", "ESR", "Mev/s");
   for (const auto& r : results)
     std::printf("%-28s %10llu %7.1f%% %6s %9.2f\n", r.name.c_str(), static_cast<unsigned long long>(r.kept),
-                r.events ? 100.0 * static_cast<double>(r.kept) / static_cast<double>(r.events) : 0.0, text(r.esr, "%.2f").c_str(), mev_per_s(r));
+                r.events ? 100.0 * static_cast<double>(r.kept) / static_cast<double>(r.events) : 0.0, measure_text(r.esr, "%.2f").c_str(), mev_per_s(r));
 }
 
 void print_group_tables(const std::vector<ResultGroup>& groups) {
@@ -67,11 +67,11 @@ void print_group_tables(const std::vector<ResultGroup>& groups) {
         const MethodResult& r = g.results[m];
         std::string cell;
         if (auc) {
-          cell = r.roc_sweep.empty() ? "-" : text(r.roc.auc, "%.3f");
+          cell = r.roc_sweep.empty() ? "-" : measure_text(r.roc.auc, "%.3f");
         } else {
           const Measure a = measures(r.confusion).accuracy;
           const auto best = best_setting(r);
-          cell = (a ? text(*a * 100, "%.1f") : "undefined") + (best ? " / " + text(best->accuracy * 100, "%.1f") : "");
+          cell = (a ? measure_text(*a * 100, "%.1f") : "undefined") + (best ? " / " + measure_text(best->accuracy * 100, "%.1f") : "");
         }
         std::printf(" %15s", cell.c_str());
       }
@@ -104,7 +104,7 @@ void write_tables(const std::filesystem::path& dir, nlohmann::json j, const std:
   std::ofstream csv(csv_path);
   csv << "group,method,settings,TP,FP,TN,FN,accuracy,SR,NR,SNR_paper,TPR,TNR,FPR,F1,outSNR,SNR_dB,AUC,AUC_swept,best_accuracy,best_setting,"
          "ESR,kept,events,seconds,Mev_per_s,timed_as\n";
-  const auto cell = [](const Measure& m) { return m ? text(m, "%.6g") : std::string(); };  // empty cell: undefined
+  const auto cell = [](const Measure& m) { return m ? measure_text(m, "%.6g") : std::string(); };  // empty cell: undefined
   std::ofstream windows(dir / "windows.csv");
   windows << "group,method,window_start_us,TP,FP,TN,FN,SR,NR\n";
   for (const auto& g : groups) {
@@ -159,7 +159,7 @@ void write_roc_png(const std::filesystem::path& path, const std::vector<MethodRe
   Chart roc{"ROC on the scored events", "FPR (noise kept)", "TPR (signal kept)", 0.0, 1.0, 0.0, 1.0, true, {}};
   for (const auto& r : results) {
     if (r.roc.points.empty()) continue;
-    ChartSeries s{r.name + " (" + r.roc_sweep + ") AUC " + text(r.roc.auc, "%.3f"), {}, {}, r.roc_sweep != "score", r.roc_sweep != "score"};
+    ChartSeries s{r.name + " (" + r.roc_sweep + ") AUC " + measure_text(r.roc.auc, "%.3f"), {}, {}, r.roc_sweep != "score", r.roc_sweep != "score"};
     for (const auto& p : r.roc.points) s.x.push_back(p.fpr), s.y.push_back(p.tpr);
     roc.series.push_back(std::move(s));
   }
@@ -168,7 +168,7 @@ void write_roc_png(const std::filesystem::path& path, const std::vector<MethodRe
 
 void write_sr_nr_png(const std::filesystem::path& path, const std::vector<MethodResult>& results, std::int64_t windows_start_us,
                      std::int64_t window_us, std::int64_t t0_us) {
-  const std::string ms = text(static_cast<double>(window_us) / 1000.0, "%g");
+  const std::string ms = measure_text(static_cast<double>(window_us) / 1000.0, "%g");
   Chart sr{"SR = TP/(TP+FP) per " + ms + " ms window", "time since the first event (s)", "SR", std::nullopt, std::nullopt, 0.0, 1.0, false, {}};
   Chart nr{"NR = FN/(TN+FN) per " + ms + " ms window", "time since the first event (s)", "NR", std::nullopt, std::nullopt, 0.0, 1.0, false, {}};
   for (const auto& r : results) {

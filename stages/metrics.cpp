@@ -17,14 +17,14 @@ Measure ratio(double num, double den) {
 
 }  // namespace
 
-std::string text(const Measure& m, const char* format) {
+std::string measure_text(const Measure& m, const char* format) {
   if (!m) return "undefined";
   char buf[48];
   std::snprintf(buf, sizeof buf, format, *m);
   return buf;
 }
 
-std::string percent(const Measure& m) { return m ? text(*m * 100, "%.2f") + "%" : "undefined"; }
+std::string percent(const Measure& m) { return m ? measure_text(*m * 100, "%.2f") + "%" : "undefined"; }
 
 Measures measures(const Confusion& c) {
   const auto tp = static_cast<double>(c.tp), fp = static_cast<double>(c.fp), tn = static_cast<double>(c.tn), fn = static_cast<double>(c.fn);

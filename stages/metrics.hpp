@@ -26,7 +26,7 @@ struct Confusion {
 
 using Measure = std::optional<double>;  // nullopt: undefined (a zero denominator)
 // A measure as text: printf `format` of its value ("%.4f"), or "undefined"; percent() as "87.25%".
-std::string text(const Measure& m, const char* format = "%.4f");
+std::string measure_text(const Measure& m, const char* format = "%.4f");
 std::string percent(const Measure& m);
 
 struct Measures {
