@@ -70,6 +70,10 @@ Runner add_train_command(CLI::App& app) {
   cmd->add_option("--quantities", a->config.spec.quantities, "EventConv quantities: 3, 4, 6 or 7")->check(CLI::IsMember({3, 4, 6, 7}))->capture_default_str();
   cmd->add_option("--layers", a->config.spec.layers, "encoder = decoder layers: 0 (Case I) .. 3 (Case IV)")->check(CLI::Range(0, 3))->capture_default_str();
   cmd->add_flag("--polarity", a->config.spec.polarity, "one more quantity: whether a node has the event's polarity (beyond the paper)");
+  cmd->add_option("--width", a->config.spec.embedding, "features of the graph signature and the transformer: 16 or 32 (0: k, the paper's; beyond the paper)")
+      ->check(CLI::IsMember({0, 16, 32}))
+      ->capture_default_str();
+  cmd->add_flag("--weigh-tags", a->config.weigh_tags, "every scene tag (light level, noise rate) weighs the same in the loss, however many samples carry it");
   cmd->add_option("--epochs", a->config.epochs, "at most this many passes over the train split")->check(CLI::Range(1, 100000))->capture_default_str();
   cmd->add_option("--batch", a->config.batch, "samples per step")->check(CLI::Range(1, 1 << 20))->capture_default_str();
   cmd->add_option("--lr", a->config.learning_rate, "Adam's learning rate")->check(CLI::Range(1e-7, 1.0))->capture_default_str();
@@ -87,7 +91,9 @@ Runner add_train_command(CLI::App& app) {
                 std::vector<std::string>{"I", "II", "III", "IV"}[static_cast<std::size_t>(a->config.spec.layers)].c_str());
     const std::string commit = source_commit();
     const std::string command = "evdenoise train --data " + a->data + " --quantities " + std::to_string(a->config.spec.quantities) + " --layers " +
-                                std::to_string(a->config.spec.layers) + (a->config.spec.polarity ? " --polarity" : "") + " --epochs " + std::to_string(a->config.epochs) + " --batch " +
+                                std::to_string(a->config.spec.layers) + (a->config.spec.polarity ? " --polarity" : "") +
+                                (a->config.spec.embedding > 0 ? " --width " + std::to_string(a->config.spec.embedding) : "") +
+                                (a->config.weigh_tags ? " --weigh-tags" : "") + " --epochs " + std::to_string(a->config.epochs) + " --batch " +
                                 std::to_string(a->config.batch) + " --lr " + std::to_string(a->config.learning_rate) + " --seed " +
                                 std::to_string(a->config.seed) + " --patience " + std::to_string(a->config.patience) + " --dropout " +
                                 std::to_string(a->config.dropout) + " --threads " + std::to_string(a->config.threads);

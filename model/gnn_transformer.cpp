@@ -41,13 +41,14 @@ int parse_int(const std::map<std::string, std::string>& meta, const std::string&
 }  // namespace
 
 std::string ModelSpec::name() const {
-  return std::to_string(quantities) + "Q, " + std::to_string(layers) + " layer" + (layers == 1 ? "" : "s") + (polarity ? ", polarity" : "");
+  return std::to_string(quantities) + "Q, " + std::to_string(layers) + " layer" + (layers == 1 ? "" : "s") + (polarity ? ", polarity" : "") +
+         (embedding > 0 ? ", width " + std::to_string(embedding) : "");
 }
 
 std::map<std::string, std::vector<std::int64_t>> expected_tensors(const ModelSpec& spec) {
   const std::int64_t k = spec.width();
   std::map<std::string, std::vector<std::int64_t>> m;
-  add_linear(m, "eventconv.linear", k, k);
+  add_linear(m, "eventconv.linear", k, spec.inputs());
   add_linear(m, "classifier", 2, k);
   if (spec.layers == 0) return m;
   add_linear(m, "target", k, k);
@@ -92,6 +93,9 @@ void GnnTransformer::build_from_tensors(const std::string& origin) {
   if (pol != meta.end() && pol->second != "0" && pol->second != "1")
     throw ModelError(origin + ": metadata 'polarity' = '" + pol->second + "' is not 0 or 1");
   spec_.polarity = pol != meta.end() && pol->second == "1";
+  spec_.embedding = meta.count("width") ? parse_int(meta, "width", origin) : 0;
+  if (spec_.embedding != 0 && spec_.embedding != 16 && spec_.embedding != 32)
+    throw ModelError(origin + ": metadata 'width' must be 16 or 32 (absent: the paper's k), not " + std::to_string(spec_.embedding));
   const auto th = meta.find("threshold");
   if (th == meta.end()) throw ModelError(origin + ": metadata 'threshold' is missing");
   try {
@@ -107,7 +111,8 @@ void GnnTransformer::build_from_tensors(const std::string& origin) {
   if (spec_.N_max < 1 || spec_.N_max > 64) throw ModelError(origin + ": metadata 'N_max' must be 1..64");
   if (!(spec_.threshold >= 0.f && spec_.threshold <= 1.f)) throw ModelError(origin + ": metadata 'threshold' must be in [0, 1]");
   for (const auto& [key, value] : meta)
-    if (key != "quantities" && key != "layers" && key != "L" && key != "T_us" && key != "N_max" && key != "threshold" && key != "polarity")
+    if (key != "quantities" && key != "layers" && key != "L" && key != "T_us" && key != "N_max" && key != "threshold" && key != "polarity" &&
+        key != "width")
       spec_.extra_metadata[key] = value;
 
   const auto expected = expected_tensors(spec_);
@@ -195,6 +200,7 @@ GnnTransformer GnnTransformer::random(const ModelSpec& spec, std::uint64_t seed)
                    {"N_max", std::to_string(spec.N_max)}, {"threshold", std::to_string(spec.threshold)},
                    {"trained_on", "nothing: random initialisation, seed " + std::to_string(seed)}};
   if (spec.polarity) file.metadata["polarity"] = "1";
+  if (spec.embedding > 0) file.metadata["width"] = std::to_string(spec.embedding);
   for (const auto& [k, v] : spec.extra_metadata) file.metadata[k] = v;
   return from_tensors(file, "random model");
 }
@@ -241,10 +247,10 @@ EIGEN_STRONG_INLINE Lane sigmoid(const Lane& z) { return 1.f / (1.f + (-z).exp()
 
 }  // namespace
 
-template <int Q, bool P>
+template <int Q, bool P, int E>
 // flatten: GCC leaves the layer helpers out of line otherwise, and their calls cost a third.
 __attribute__((flatten)) void GnnTransformer::score_tiles(const GraphBatch& batch, float* p_real, Trace* trace) const {
-  constexpr int K = Q + (P ? 1 : 0);
+  constexpr int K = Q + (P ? 1 : 0);  // quantities per node; E: the width of h and the transformer
   const std::size_t stride = batch.capacity;
   const int n_max = batch.max_nodes;
   const auto load = [&](const std::vector<float>& f, int node, std::size_t first) {
@@ -271,9 +277,10 @@ __attribute__((flatten)) void GnnTransformer::score_tiles(const GraphBatch& batc
       spread_t = (t0 - mt / n).abs() * inv_sqrt_n;
     }
     // EventConv: h = (1/N_max) sum over the graph's nodes of sigmoid(A q_j + a).
-    Tile<K> h;
+    Tile<E> h;
     h.fill(Lane::Zero());
-    Tile<K> q, z;
+    Tile<K> q;
+    Tile<E> z;
     for (int j = 0; j < n_max; ++j) {
       const Lane mask = (n > static_cast<float>(j)).template cast<float>();
       if (j > 0 && (mask == 0.f).all()) break;  // adding the masked zeros would change nothing
@@ -289,50 +296,50 @@ __attribute__((flatten)) void GnnTransformer::score_tiles(const GraphBatch& batc
       }
       if constexpr (Q == 7) q[6] = (dx.square() + dy.square() + dt.square()).sqrt();
       if constexpr (P) q[Q] = 1.f - (load(batch.fp, j, first) - p0).abs();  // 1: the event's polarity
-      affine<K, K>(eventconv_.w, eventconv_.b, q, z);
-      for (int i = 0; i < K; ++i) h[static_cast<std::size_t>(i)] += mask * sigmoid(z[static_cast<std::size_t>(i)]);
+      affine<K, E>(eventconv_.w, eventconv_.b, q, z);
+      for (int i = 0; i < E; ++i) h[static_cast<std::size_t>(i)] += mask * sigmoid(z[static_cast<std::size_t>(i)]);
     }
     const float inv_n_max = 1.f / static_cast<float>(spec_.N_max);
     for (auto& v : h) v *= inv_n_max;
     const std::size_t valid = std::min(GraphBatch::kTile, batch.size - first);
     if (trace)
       for (std::size_t e = 0; e < valid; ++e)
-        for (int i = 0; i < K; ++i) trace->h[(first + e) * K + static_cast<std::size_t>(i)] = h[static_cast<std::size_t>(i)][static_cast<Eigen::Index>(e)];
+        for (int i = 0; i < E; ++i) trace->h[(first + e) * E + static_cast<std::size_t>(i)] = h[static_cast<std::size_t>(i)][static_cast<Eigen::Index>(e)];
 
     // The two sub-blocks of every nn.Transformer layer (norm_first = False):
     // x = norm(x + f(input)), and x = norm(x + linear2(relu(linear1(x)))).
-    Tile<K> a;
-    const auto add_and_norm = [&](const Affine& f, const Tile<K>& input, const Norm& nm, Tile<K>& x) {
-      affine<K, K>(f.w, f.b, input, a);
-      for (int i = 0; i < K; ++i) x[static_cast<std::size_t>(i)] += a[static_cast<std::size_t>(i)];
-      layer_norm<K>(nm.gamma, nm.beta, x);
+    Tile<E> a;
+    const auto add_and_norm = [&](const Affine& f, const Tile<E>& input, const Norm& nm, Tile<E>& x) {
+      affine<E, E>(f.w, f.b, input, a);
+      for (int i = 0; i < E; ++i) x[static_cast<std::size_t>(i)] += a[static_cast<std::size_t>(i)];
+      layer_norm<E>(nm.gamma, nm.beta, x);
     };
-    const auto feed_forward = [&](const Affine& ff1, const Affine& ff2, const Norm& nm, Tile<K>& x) {
-      Tile<2 * K> wide;
-      affine<K, 2 * K>(ff1.w, ff1.b, x, wide);
+    const auto feed_forward = [&](const Affine& ff1, const Affine& ff2, const Norm& nm, Tile<E>& x) {
+      Tile<2 * E> wide;
+      affine<E, 2 * E>(ff1.w, ff1.b, x, wide);
       for (auto& v : wide) v = v.max(0.f);
-      affine<2 * K, K>(ff2.w, ff2.b, wide, a);
-      for (int i = 0; i < K; ++i) x[static_cast<std::size_t>(i)] += a[static_cast<std::size_t>(i)];
-      layer_norm<K>(nm.gamma, nm.beta, x);
+      affine<2 * E, E>(ff2.w, ff2.b, wide, a);
+      for (int i = 0; i < E; ++i) x[static_cast<std::size_t>(i)] += a[static_cast<std::size_t>(i)];
+      layer_norm<E>(nm.gamma, nm.beta, x);
     };
-    Tile<K> out = h;
+    Tile<E> out = h;
     if (spec_.layers > 0) {
-      Tile<K> memory = h;
+      Tile<E> memory = h;
       for (const auto& layer : encoder_) {
         add_and_norm(layer.attention, memory, layer.norm1, memory);
         feed_forward(layer.ff1, layer.ff2, layer.norm2, memory);
       }
-      layer_norm<K>(encoder_norm_.gamma, encoder_norm_.beta, memory);
-      affine<K, K>(target_.w, target_.b, h, out);
+      layer_norm<E>(encoder_norm_.gamma, encoder_norm_.beta, memory);
+      affine<E, E>(target_.w, target_.b, h, out);
       for (const auto& layer : decoder_) {
         add_and_norm(layer.self_attention, out, layer.norm1, out);
         add_and_norm(layer.cross_attention, memory, layer.norm2, out);
         feed_forward(layer.ff1, layer.ff2, layer.norm3, out);
       }
-      layer_norm<K>(decoder_norm_.gamma, decoder_norm_.beta, out);
+      layer_norm<E>(decoder_norm_.gamma, decoder_norm_.beta, out);
     }
     Tile<2> logits;
-    affine<K, 2>(classifier_.w, classifier_.b, out, logits);
+    affine<E, 2>(classifier_.w, classifier_.b, out, logits);
     if (trace)
       for (std::size_t e = 0; e < valid; ++e)
         for (std::size_t i = 0; i < 2; ++i) trace->logits[2 * (first + e) + i] = logits[i][static_cast<Eigen::Index>(e)];
@@ -350,15 +357,25 @@ void GnnTransformer::score(const GraphBatch& batch, float* p_real, Trace* trace)
     trace->h.resize(batch.size * static_cast<std::size_t>(spec_.width()));
     trace->logits.resize(2 * batch.size);
   }
+  switch (spec_.embedding) {
+    case 16: return score_with_width<16>(batch, p_real, trace);
+    case 32: return score_with_width<32>(batch, p_real, trace);
+    default: return score_with_width<0>(batch, p_real, trace);
+  }
+}
+
+template <int E>
+void GnnTransformer::score_with_width(const GraphBatch& batch, float* p_real, Trace* trace) const {
+  // E = 0: the paper's width, k, which depends on the subset.
   switch (spec_.quantities * 2 + (spec_.polarity ? 1 : 0)) {
-    case 6: return score_tiles<3, false>(batch, p_real, trace);
-    case 7: return score_tiles<3, true>(batch, p_real, trace);
-    case 8: return score_tiles<4, false>(batch, p_real, trace);
-    case 9: return score_tiles<4, true>(batch, p_real, trace);
-    case 12: return score_tiles<6, false>(batch, p_real, trace);
-    case 13: return score_tiles<6, true>(batch, p_real, trace);
-    case 14: return score_tiles<7, false>(batch, p_real, trace);
-    default: return score_tiles<7, true>(batch, p_real, trace);
+    case 6: return score_tiles<3, false, E ? E : 3>(batch, p_real, trace);
+    case 7: return score_tiles<3, true, E ? E : 4>(batch, p_real, trace);
+    case 8: return score_tiles<4, false, E ? E : 4>(batch, p_real, trace);
+    case 9: return score_tiles<4, true, E ? E : 5>(batch, p_real, trace);
+    case 12: return score_tiles<6, false, E ? E : 6>(batch, p_real, trace);
+    case 13: return score_tiles<6, true, E ? E : 7>(batch, p_real, trace);
+    case 14: return score_tiles<7, false, E ? E : 7>(batch, p_real, trace);
+    default: return score_tiles<7, true, E ? E : 8>(batch, p_real, trace);
   }
 }
 

@@ -24,6 +24,9 @@ struct ModelSpec {
   // Beyond the paper: one more quantity per node, 1 when its polarity is the event's, 0 when not
   // (metadata "polarity" = "1"; absent or "0" in the paper's models).
   bool polarity = false;
+  // Beyond the paper: the feature width of the graph signature and the transformer (EventConv maps
+  // the k quantities to this many kernels). 0 = k, the paper's (metadata "width" absent); 16 or 32.
+  int embedding = 0;
   int layers = 2;             // encoder = decoder layers: 0 (Case I) .. 3 (Case IV)
   int L = 2;                  // the volume is (2L+1) x (2L+1) pixels
   std::int64_t T_us = 50'000; // and reaches T back in time
@@ -31,8 +34,9 @@ struct ModelSpec {
   float threshold = 0.5f;     // kept when p(real) >= threshold
   std::map<std::string, std::string> extra_metadata;  // what trained it, etc.
 
-  int width() const { return quantities + (polarity ? 1 : 0); }  // k: the model's feature width
-  std::string name() const;  // "7Q, 2 layers" (+ ", polarity")
+  int inputs() const { return quantities + (polarity ? 1 : 0); }  // k: quantities per node
+  int width() const { return embedding > 0 ? embedding : inputs(); }  // features of h and the transformer
+  std::string name() const;  // "7Q, 2 layers" (+ ", polarity") (+ ", width 16")
 };
 
 class GnnTransformer {
@@ -48,7 +52,7 @@ class GnnTransformer {
   const ModelSpec& spec() const { return spec_; }
   const TensorFile& tensors() const { return tensors_; }
 
-  // Intermediate values of score(), for tests: per event, k values of h then 2 logits.
+  // Intermediate values of score(), for tests: per event, width() values of h then 2 logits.
   struct Trace {
     std::vector<float> h, logits;
   };
@@ -72,7 +76,9 @@ class GnnTransformer {
     Norm norm1, norm2, norm3;
   };
   void build_from_tensors(const std::string& origin);
-  template <int Q, bool P>
+  template <int E>
+  void score_with_width(const GraphBatch& batch, float* p_real, Trace* trace) const;
+  template <int Q, bool P, int E>
   void score_tiles(const GraphBatch& batch, float* p_real, Trace* trace) const;
 
   ModelSpec spec_;

@@ -6,7 +6,7 @@ namespace evd {
 
 GraphTensors GraphTensors::index(const torch::Tensor& rows) const {
   return {fx.index_select(0, rows), fy.index_select(0, rows), ft.index_select(0, rows), fp.index_select(0, rows),
-          nodes.index_select(0, rows), labels.index_select(0, rows)};
+          nodes.index_select(0, rows), labels.index_select(0, rows), weights.index_select(0, rows)};
 }
 
 GraphTensors to_tensors(const GraphSamples& s, int split) {
@@ -16,7 +16,7 @@ GraphTensors to_tensors(const GraphSamples& s, int split) {
   const auto n = static_cast<std::int64_t>(rows.size());
   const std::int64_t N = s.N_max;
   GraphTensors g{torch::empty({n, N}), torch::empty({n, N}), torch::empty({n, N}), torch::zeros({n, N}), torch::empty({n}, torch::kInt64),
-                 torch::empty({n}, torch::kInt64)};
+                 torch::empty({n}, torch::kInt64), torch::ones({n})};
   auto fx = g.fx.accessor<float, 2>(), fy = g.fy.accessor<float, 2>(), ft = g.ft.accessor<float, 2>(), fp = g.fp.accessor<float, 2>();
   auto nodes = g.nodes.accessor<std::int64_t, 1>(), labels = g.labels.accessor<std::int64_t, 1>();
   for (std::int64_t r = 0; r < n; ++r) {
@@ -36,8 +36,9 @@ TorchGnnTransformerImpl::TorchGnnTransformerImpl(const ModelSpec& spec, double d
   const int q = spec.quantities, k = spec.width();
   if (q != 3 && q != 4 && q != 6 && q != 7) throw std::invalid_argument("quantities must be 3, 4, 6 or 7");
   if (spec.layers < 0 || spec.layers > 3) throw std::invalid_argument("layers must be 0..3");
+  if (spec.embedding != 0 && spec.embedding != 16 && spec.embedding != 32) throw std::invalid_argument("width must be 16 or 32 (or 0: k)");
   torch::nn::Sequential conv;
-  conv->push_back("linear", torch::nn::Linear(k, k));
+  conv->push_back("linear", torch::nn::Linear(spec.inputs(), k));
   eventconv_ = register_module("eventconv", conv);
   classifier_ = register_module("classifier", torch::nn::Linear(k, 2));
   if (spec.layers > 0) {
@@ -81,7 +82,7 @@ torch::Tensor TorchGnnTransformerImpl::signature(const GraphTensors& g) {
 torch::Tensor TorchGnnTransformerImpl::forward(const GraphTensors& g) {
   torch::Tensor o = signature(g);
   if (spec_.layers > 0) {
-    // Sequences of length 1: [1, B, k], source h and target W_t h + b_t.
+    // Sequences of length 1: [1, B, width], source h and target W_t h + b_t.
     const torch::Tensor src = o.unsqueeze(0);
     o = transformer_->forward(src, target_->forward(o).unsqueeze(0)).squeeze(0);
   }
@@ -101,6 +102,7 @@ TensorFile TorchGnnTransformerImpl::export_tensors(const std::map<std::string, s
                    {"L", std::to_string(spec_.L)}, {"T_us", std::to_string(spec_.T_us)},
                    {"N_max", std::to_string(spec_.N_max)}, {"threshold", std::to_string(spec_.threshold)}};
   if (spec_.polarity) file.metadata["polarity"] = "1";
+  if (spec_.embedding > 0) file.metadata["width"] = std::to_string(spec_.embedding);
   for (const auto& [k, v] : metadata) file.metadata[k] = v;
   return file;
 }

@@ -12,9 +12,10 @@
 namespace evd {
 
 // A batch of graphs as tensors: node features and polarities [B, N_max] (polarity zeros when
-// the samples have none), node counts [B], labels [B].
+// the samples have none), node counts [B], labels [B], and each sample's weight in a loss [B]
+// (ones unless the trainer sets them).
 struct GraphTensors {
-  torch::Tensor fx, fy, ft, fp, nodes, labels;
+  torch::Tensor fx, fy, ft, fp, nodes, labels, weights;
   std::int64_t size() const { return nodes.size(0); }
   GraphTensors index(const torch::Tensor& rows) const;
 };
@@ -26,7 +27,7 @@ class TorchGnnTransformerImpl : public torch::nn::Module {
   TorchGnnTransformerImpl(const ModelSpec& spec, double dropout);
   // Two logits per graph, [B, 2]: index 1 is "real".
   torch::Tensor forward(const GraphTensors& graphs);
-  // The quantities q [B, N_max, k] and the graph signature h [B, k], for tests.
+  // The quantities q [B, N_max, k] and the graph signature h [B, width], for tests.
   torch::Tensor quantities(const GraphTensors& graphs) const;
   torch::Tensor signature(const GraphTensors& graphs);
 

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <map>
 #include <stdexcept>
 
 #include "model/training/torch_model.hpp"
@@ -10,11 +11,15 @@ namespace evd {
 
 namespace {
 
+torch::Tensor per_sample_loss(const torch::Tensor& logits, const torch::Tensor& labels) {
+  return torch::nn::functional::cross_entropy(logits, labels, torch::nn::functional::CrossEntropyFuncOptions().reduction(torch::kNone));
+}
+
 struct Pass {
   double loss = 0, accuracy = 0;
 };
 
-Pass evaluate(TorchGnnTransformer& model, const GraphTensors& data, int batch) {
+Pass evaluate(TorchGnnTransformer& model, const GraphTensors& data, int batch, bool weighted) {
   torch::NoGradGuard no_grad;
   model->eval();
   double loss = 0, correct = 0;
@@ -22,14 +27,35 @@ Pass evaluate(TorchGnnTransformer& model, const GraphTensors& data, int batch) {
     const std::int64_t n = std::min<std::int64_t>(batch, data.size() - i);
     const GraphTensors b = data.index(torch::arange(i, i + n));
     const torch::Tensor logits = model->forward(b);
-    loss += torch::nn::functional::cross_entropy(logits, b.labels, torch::nn::functional::CrossEntropyFuncOptions().reduction(torch::kSum)).item<double>();
-    correct += (logits.argmax(1) == b.labels).sum().item<double>();
+    const torch::Tensor right = logits.argmax(1) == b.labels;
+    if (weighted) {
+      loss += (per_sample_loss(logits, b.labels) * b.weights).sum().item<double>();
+      correct += (right.to(torch::kFloat) * b.weights).sum().item<double>();
+    } else {
+      loss += torch::nn::functional::cross_entropy(logits, b.labels, torch::nn::functional::CrossEntropyFuncOptions().reduction(torch::kSum)).item<double>();
+      correct += right.sum().item<double>();
+    }
   }
-  const auto total = static_cast<double>(data.size());
+  const double total = weighted ? data.weights.sum().item<double>() : static_cast<double>(data.size());
   return {loss / total, correct / total};
 }
 
 }  // namespace
+
+torch::Tensor tag_weights(const GraphSamples& samples, int split) {
+  std::map<std::string, double> per_tag;
+  std::vector<const std::string*> tags;
+  for (std::size_t i = 0; i < samples.size(); ++i)
+    if (samples.split[i] == split) {
+      tags.push_back(&samples.scenes.at(samples.scene[i]).tag);
+      per_tag[*tags.back()] += 1;
+    }
+  torch::Tensor w = torch::empty({static_cast<std::int64_t>(tags.size())});
+  auto a = w.accessor<float, 1>();
+  const double share = static_cast<double>(tags.size()) / static_cast<double>(per_tag.size());
+  for (std::size_t i = 0; i < tags.size(); ++i) a[static_cast<std::int64_t>(i)] = static_cast<float>(share / per_tag.at(*tags[i]));
+  return w;
+}
 
 TrainResult train_model(const GraphSamples& samples, const TrainConfig& config, const std::map<std::string, std::string>& metadata,
                         const TrainCallbacks& callbacks) {
@@ -41,7 +67,8 @@ TrainResult train_model(const GraphSamples& samples, const TrainConfig& config, 
   spec.N_max = samples.N_max;
 
   if (spec.polarity && samples.p.empty()) throw std::invalid_argument("a polarity model needs samples with polarity (an older file: rebuild it)");
-  const GraphTensors train_split = to_tensors(samples, 0);
+  GraphTensors train_split = to_tensors(samples, 0);
+  if (config.weigh_tags) train_split.weights = tag_weights(samples, 0);
   if (train_split.size() < 20) throw std::invalid_argument("training needs at least 20 train samples, the data has " + std::to_string(train_split.size()));
   const torch::Tensor order = torch::randperm(train_split.size(), torch::kInt64);
   const auto held_out = static_cast<std::int64_t>(std::llround(static_cast<double>(train_split.size()) * config.validation_fraction));
@@ -65,14 +92,16 @@ TrainResult train_model(const GraphSamples& samples, const TrainConfig& config, 
       const std::int64_t n = std::min<std::int64_t>(config.batch, train.size() - i);
       const GraphTensors b = train.index(shuffled.narrow(0, i, n));
       optimiser.zero_grad();
-      const torch::Tensor loss = torch::nn::functional::cross_entropy(model->forward(b), b.labels);
+      const torch::Tensor logits = model->forward(b);
+      const torch::Tensor loss = config.weigh_tags ? (per_sample_loss(logits, b.labels) * b.weights).sum() / b.weights.sum()
+                                                   : torch::nn::functional::cross_entropy(logits, b.labels);
       loss.backward();
       optimiser.step();
       if (callbacks.step) callbacks.step(i + n, train.size());
     }
     EpochReport r;
     r.epoch = epoch;
-    const Pass t = evaluate(model, train, 4096), v = evaluate(model, validation, 4096);
+    const Pass t = evaluate(model, train, 4096, config.weigh_tags), v = evaluate(model, validation, 4096, config.weigh_tags);
     r.train_loss = t.loss, r.train_accuracy = t.accuracy, r.validation_loss = v.loss, r.validation_accuracy = v.accuracy;
     r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     result.epochs.push_back(r);

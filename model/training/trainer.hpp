@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include <torch/torch.h>
+
 #include "io/graph_dataset.hpp"
 #include "model/gnn_transformer.hpp"
 
@@ -24,10 +26,13 @@ struct TrainConfig {
   int patience = 6;                   // epochs without a better validation loss before stopping
   double dropout = 0.1;               // nn.Transformer's default, in training only
   int threads = 1;                    // libtorch's intra-op threads
+  // Each scene tag (a light level, a noise rate) weighs the same in the training and validation
+  // loss, however many scenes and samples carry it; off: every sample weighs the same.
+  bool weigh_tags = false;
 };
 
 struct EpochReport {
-  int epoch = 0;  // from 1
+  int epoch = 0;  // from 1; losses and accuracies are weighted when weigh_tags is on
   double train_loss = 0, train_accuracy = 0, validation_loss = 0, validation_accuracy = 0, seconds = 0;
 };
 
@@ -42,6 +47,10 @@ struct TrainCallbacks {
   std::function<void(std::int64_t done, std::int64_t total)> step;  // samples of this epoch
   std::function<void(const EpochReport&)> epoch;
 };
+
+// One weight per sample of split `split` (in sample order) such that every scene tag has the same
+// total and the mean is 1: what weigh_tags trains with.
+torch::Tensor tag_weights(const GraphSamples& samples, int split);
 
 // Throws std::invalid_argument when the data has too few train samples or of one class only.
 TrainResult train_model(const GraphSamples& samples, const TrainConfig& config, const std::map<std::string, std::string>& metadata,

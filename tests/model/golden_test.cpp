@@ -106,12 +106,14 @@ std::vector<test::RawNode> random_graph(std::mt19937_64& rng, int n_max) {
 
 TEST(Model, FastPassEqualsScalarReferenceOnRandomGraphs) {
   std::mt19937_64 rng(11);
+  for (int width : {0, 16, 32})
   for (int q : {3, 4, 6, 7})
     for (int layers = 0; layers <= 3; ++layers) {
       ModelSpec spec;
       spec.quantities = q;
       spec.layers = layers;
-      const GnnTransformer model = GnnTransformer::random(spec, 100 + static_cast<std::uint64_t>(q * 10 + layers));
+      spec.embedding = width;
+      const GnnTransformer model = GnnTransformer::random(spec, 100 + static_cast<std::uint64_t>(width * 100 + q * 10 + layers));
       const test::ReferenceModel ref(model.tensors(), q, layers, spec.L, spec.T_us, spec.N_max);
       GraphBatch batch;
       batch.reset(spec.N_max, 300);
@@ -123,7 +125,7 @@ TEST(Model, FastPassEqualsScalarReferenceOnRandomGraphs) {
       }
       std::vector<float> p(300);
       model.score(batch, p.data());
-      for (std::size_t e = 0; e < 300; ++e) ASSERT_NEAR(p[e], ref.p_real(gs[e]), 1e-5) << q << "Q " << layers << " layers, graph " << e;
+      for (std::size_t e = 0; e < 300; ++e) ASSERT_NEAR(p[e], ref.p_real(gs[e]), 1e-5) << spec.name() << ", graph " << e;
     }
 }
 

@@ -28,16 +28,36 @@ std::string error_of(const TensorFile& f) {
 }
 
 TEST(ModelFile, SaveThenLoadKeepsEveryWeight) {
-  test::ScratchDir dir;
+  for (const int width : {0, 16}) {
+    test::ScratchDir dir;
+    ModelSpec spec;
+    spec.quantities = 4;
+    spec.layers = 3;
+    spec.polarity = width > 0;
+    spec.embedding = width;
+    const GnnTransformer m = GnnTransformer::random(spec, 9);
+    m.save(dir.file("m.safetensors"));
+    const GnnTransformer back = GnnTransformer::load(dir.file("m.safetensors"));
+    EXPECT_EQ(back.spec().quantities, 4);
+    EXPECT_EQ(back.spec().layers, 3);
+    EXPECT_EQ(back.spec().polarity, width > 0);
+    EXPECT_EQ(back.spec().embedding, width);
+    EXPECT_EQ(back.spec().width(), width > 0 ? 16 : 4);
+    for (const auto& [name, t] : m.tensors().tensors) EXPECT_EQ(back.tensors().tensors.at(name).data, t.data) << name;
+  }
+}
+
+TEST(ModelFile, AWiderModelMapsTheQuantitiesToItsWidth) {
   ModelSpec spec;
-  spec.quantities = 4;
-  spec.layers = 3;
-  const GnnTransformer m = GnnTransformer::random(spec, 9);
-  m.save(dir.file("m.safetensors"));
-  const GnnTransformer back = GnnTransformer::load(dir.file("m.safetensors"));
-  EXPECT_EQ(back.spec().quantities, 4);
-  EXPECT_EQ(back.spec().layers, 3);
-  for (const auto& [name, t] : m.tensors().tensors) EXPECT_EQ(back.tensors().tensors.at(name).data, t.data) << name;
+  spec.polarity = true;
+  spec.embedding = 32;
+  const auto shapes = expected_tensors(spec);
+  EXPECT_EQ(shapes.at("eventconv.linear.weight"), (std::vector<std::int64_t>{32, 8}));
+  EXPECT_EQ(shapes.at("transformer.encoder.layers.0.linear1.weight"), (std::vector<std::int64_t>{64, 32}));
+  EXPECT_EQ(shapes.at("classifier.weight"), (std::vector<std::int64_t>{2, 32}));
+  TensorFile f = GnnTransformer::random(spec, 2).tensors();
+  f.metadata.erase("width");  // the same tensors read as a paper-width model no longer fit
+  EXPECT_NE(error_of(f).find("'classifier.weight' has shape [2x32], expected [2x8]"), std::string::npos) << error_of(f);
 }
 
 TEST(ModelFile, MissingTensor) {
@@ -76,7 +96,8 @@ TEST(ModelFile, NotFinite) {
 TEST(ModelFile, BadMetadata) {
   for (const auto& [key, value, expect] : std::vector<std::tuple<std::string, std::string, std::string>>{
            {"quantities", "5", "must be 3, 4, 6 or 7"}, {"layers", "two", "is not an integer"},
-           {"N_max", "0", "'N_max' must be"}, {"threshold", "1.5", "'threshold' must be"}}) {
+           {"N_max", "0", "'N_max' must be"}, {"threshold", "1.5", "'threshold' must be"},
+           {"width", "12", "'width' must be 16 or 32"}}) {
     TensorFile f = good_file();
     f.metadata[key] = value;
     EXPECT_NE(error_of(f).find(expect), std::string::npos) << key << ": " << error_of(f);

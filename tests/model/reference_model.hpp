@@ -19,7 +19,7 @@ struct RawNode {
 class ReferenceModel {
  public:
   ReferenceModel(const TensorFile& f, int quantities, int layers, int L, std::int64_t T, int n_max)
-      : f_(f), k_(quantities), layers_(layers), L_(L), T_(T), n_max_(n_max) {}
+      : f_(f), k_(quantities), width_(static_cast<int>(f.tensors.at("eventconv.linear.weight").shape[0])), layers_(layers), L_(L), T_(T), n_max_(n_max) {}
 
   // p(real) and the graph signature h of one graph (node 0 = the event itself).
   double p_real(const std::vector<RawNode>& nodes, std::vector<double>* h_out = nullptr, std::vector<double>* logits_out = nullptr) const {
@@ -33,7 +33,7 @@ class ReferenceModel {
     double mx = 0, my = 0, mt = 0;
     for (std::size_t j = 0; j < n; ++j) mx += fx[j], my += fy[j], mt += ft[j];
     mx /= static_cast<double>(n), my /= static_cast<double>(n), mt /= static_cast<double>(n);
-    std::vector<double> h(static_cast<std::size_t>(k_), 0.0);
+    std::vector<double> h(static_cast<std::size_t>(width_), 0.0);
     for (std::size_t j = 0; j < n; ++j) {
       const double q1 = fx[j] - fx[0], q2 = fy[j] - fy[0], q3 = ft[j] - ft[0];
       const double s = std::sqrt(static_cast<double>(n));
@@ -45,7 +45,7 @@ class ReferenceModel {
       if (k_ == 6) q = {all[0], all[1], all[2], all[3], all[4], all[5]};
       if (k_ == 7) q.assign(all, all + 7);
       const auto z = linear("eventconv.linear", q);
-      for (int i = 0; i < k_; ++i) h[static_cast<std::size_t>(i)] += 1.0 / (1.0 + std::exp(-z[static_cast<std::size_t>(i)]));
+      for (int i = 0; i < width_; ++i) h[static_cast<std::size_t>(i)] += 1.0 / (1.0 + std::exp(-z[static_cast<std::size_t>(i)]));
     }
     for (auto& v : h) v /= n_max_;
     if (h_out) *h_out = h;
@@ -88,9 +88,9 @@ class ReferenceModel {
   std::vector<double> linear(const std::string& name, const std::vector<double>& x) const {
     return affine(t(name + ".weight"), t(name + ".bias"), x, 0, static_cast<std::size_t>(t(name + ".weight").shape[0]));
   }
-  // nn.MultiheadAttention with nhead = k (head size 1) over sequences of length 1.
+  // nn.MultiheadAttention with nhead = width (head size 1) over sequences of length 1.
   std::vector<double> attention(const std::string& name, const std::vector<double>& query, const std::vector<double>& kv) const {
-    const auto k = static_cast<std::size_t>(k_);
+    const auto k = static_cast<std::size_t>(width_);
     const Tensor& w = t(name + ".in_proj_weight");
     const Tensor& b = t(name + ".in_proj_bias");
     const auto qp = affine(w, b, query, 0, k), kp = affine(w, b, kv, k, k), vp = affine(w, b, kv, 2 * k, k);
@@ -124,7 +124,7 @@ class ReferenceModel {
   }
 
   TensorFile f_;
-  int k_, layers_, L_;
+  int k_, width_, layers_, L_;  // k_: quantities; width_: of h and the transformer
   std::int64_t T_;
   int n_max_;
 };

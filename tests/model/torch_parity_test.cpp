@@ -1,6 +1,6 @@
 // The libtorch twin of the model (model/training/): it reproduces PyTorch's golden vectors; the
 // Eigen forward pass equals its forward pass within 1e-5 on 10 000 real graph samples for every
-// Case and quantity subset, with and without the polarity quantity; and training learns, exports a file the pipeline loads, and gives
+// Case and quantity subset, with and without the polarity quantity, at the paper's width and the wider ones; and training learns, exports a file the pipeline loads, and gives
 // the same weights for the same seed. Built only when libtorch is found.
 #include <gtest/gtest.h>
 
@@ -90,14 +90,16 @@ TEST(TorchTwin, EigenForwardEqualsLibtorchOnTenThousandRealGraphsForEveryCase) {
   if (s.size() == 0) GTEST_SKIP() << "shared recording absent: ../shared/data/emlb-demo-davis346/demo-01.aedat4";
   ASSERT_EQ(s.size(), 10'000u);
   const GraphTensors g = to_tensors(s);
+  for (const int width : {0, 16, 32})
   for (const bool polarity : {false, true})
   for (const int q : {3, 4, 6, 7})
     for (int layers = 0; layers <= 3; ++layers) {
-      torch::manual_seed(static_cast<std::uint64_t>(100 * polarity + 10 * q + layers));
+      torch::manual_seed(static_cast<std::uint64_t>(1000 * width + 100 * polarity + 10 * q + layers));
       ModelSpec spec;
       spec.quantities = q;
       spec.layers = layers;
       spec.polarity = polarity;
+      spec.embedding = width;
       TorchGnnTransformer twin(spec, 0.0);
       const GnnTransformer eigen = GnnTransformer::from_tensors(twin->export_tensors({}), "exported");
       const std::vector<float> p = score_graph_samples(eigen, s);
@@ -139,6 +141,25 @@ TEST(Trainer, LearnsExportsALoadableModelAndRepeatsItselfForTheSameSeed) {
   GraphSamples one_class = s;
   std::fill(one_class.label.begin(), one_class.label.end(), kReal);
   EXPECT_THROW(train_model(one_class, c, {}), std::invalid_argument);
+}
+
+TEST(Trainer, TagWeightsGiveEveryTagTheSameTotal) {
+  GraphSamples s;
+  s.scenes = {{"a1.h5", "5lux"}, {"a2.h5", "5lux"}, {"b.h5", "shot10hz"}};
+  // train: three samples of 5lux (two scenes), one of shot10hz; test: one more of each tag
+  s.scene = {0, 1, 2, 1, 0, 2};
+  s.split = {0, 0, 0, 0, 1, 1};
+  s.nodes.assign(6, 1);
+  const torch::Tensor w = tag_weights(s, 0);
+  ASSERT_EQ(w.size(0), 4);
+  EXPECT_FLOAT_EQ(w[0].item<float>(), 2.f / 3.f);
+  EXPECT_FLOAT_EQ(w[1].item<float>(), 2.f / 3.f);
+  EXPECT_FLOAT_EQ(w[2].item<float>(), 2.f);
+  EXPECT_FLOAT_EQ(w[3].item<float>(), 2.f / 3.f);
+  EXPECT_FLOAT_EQ(w.sum().item<float>(), 4.f);  // a mean of 1
+  const torch::Tensor test = tag_weights(s, 1);
+  EXPECT_FLOAT_EQ(test[0].item<float>(), 1.f);
+  EXPECT_FLOAT_EQ(test[1].item<float>(), 1.f);
 }
 
 }  // namespace
