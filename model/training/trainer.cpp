@@ -93,6 +93,8 @@ TrainResult train_model(const GraphSamples& samples, const TrainConfig& config, 
       const GraphTensors b = train.index(shuffled.narrow(0, i, n));
       optimiser.zero_grad();
       const torch::Tensor logits = model->forward(b);
+      // Unweighted, the plain mean as before, so that models trained without --weigh-tags (the
+      // shipped one) retrain to the same bits.
       const torch::Tensor loss = config.weigh_tags ? (per_sample_loss(logits, b.labels) * b.weights).sum() / b.weights.sum()
                                                    : torch::nn::functional::cross_entropy(logits, b.labels);
       loss.backward();
