@@ -1,21 +1,64 @@
 // `evdenoise model init`: a randomly initialised model file, for tests and benchmarks until a
-// trained one exists; `evdenoise model info`: what a model file holds.
+// trained one exists; `evdenoise model info`: what a model file holds; `evdenoise model
+// calibrate`: a model's noise calibration (model/noise_calibration.hpp) fitted on graph samples.
 #include <cstdio>
 
 #include "app/commands.hpp"
+#include "app/sample_report.hpp"
+#include "io/graph_dataset.hpp"
 #include "model/gnn_transformer.hpp"
+#include "stages/graph_sampling.hpp"
 
 namespace evd::app {
+namespace {
+
+int run_calibrate(const std::string& in, const std::string& data, const std::string& out, bool weigh_tags) {
+  const GnnTransformer network = GnnTransformer::load(in).with_calibration(std::nullopt);
+  const GraphSamples samples = read_graph_samples(data);
+  if (samples.noise_rate.empty()) throw CLI::ValidationError("--data", data + " has no noise rates (an older file: rebuild it with `evdenoise dataset build`)");
+  std::vector<float> logit_diff, rate;
+  const std::vector<float> before = score_graph_samples(network, samples, &logit_diff);
+  std::vector<float> train_logit;
+  std::vector<std::uint8_t> train_label;
+  for (std::size_t i = 0; i < samples.size(); ++i)
+    if (samples.split[i] == 0) {
+      train_logit.push_back(logit_diff[i]);
+      rate.push_back(samples.noise_rate[i]);
+      train_label.push_back(samples.label[i]);
+    }
+  const NoiseRateParams params{samples.noise_support_us, samples.noise_window_us};
+  const std::vector<double> weights = weigh_tags ? tag_balanced_weights(samples, 0) : std::vector<double>{};
+  const NoiseCalibration fit = fit_noise_calibration(train_logit, rate, train_label, params, weights);
+  GnnTransformer calibrated = network.with_calibration(fit);
+  TensorFile file = calibrated.tensors();
+  file.metadata["calibrated_on"] = data;
+  file.metadata["calibrated_with"] = "evdenoise model calibrate " + in + " --data " + data + (weigh_tags ? " --weigh-tags" : "") + " --out " + out;
+  write_safetensors(out, file);
+  std::printf("calibrated %s on the %zu train samples of %s (noise rate: support %lld us, window %lld us)\n", in.c_str(), train_label.size(),
+              data.c_str(), static_cast<long long>(params.support_us), static_cast<long long>(params.window_us));
+  std::printf("z = %.4f l %+.4f u %+.4f l u %+.4f   (l: the network's logit difference, u = ln(rate + %.1f Hz))\n", fit.w[0], fit.w[1], fit.w[2], fit.w[3],
+              NoiseCalibration::kRateOffsetHz);
+  std::printf("wrote %s\n\nbefore, the network alone:", out.c_str());
+  report_split(network, samples, before, 1);
+  const GnnTransformer reloaded = GnnTransformer::load(out);  // what the pipeline will load
+  std::printf("\nafter, calibrated (the file written, read back):");
+  report_split(reloaded, samples, score_graph_samples(reloaded, samples), 1);
+  return 0;
+}
+
+}  // namespace
 
 Runner add_model_command(CLI::App& app) {
   auto* cmd = app.add_subcommand("model", "create or inspect model files");
   cmd->require_subcommand(1);
   auto* init = cmd->add_subcommand("init", "write a randomly initialised model (safetensors)");
   auto* info = cmd->add_subcommand("info", "print a model file's architecture and window");
+  auto* calibrate = cmd->add_subcommand("calibrate", "fit a model's score to the stream's noise rate on the train split of graph samples (beyond the paper)");
   struct Args {
     ModelSpec spec;
     std::uint64_t seed = 1;
-    std::string out, in;
+    std::string out, in, data;
+    bool weigh_tags = false;
   };
   auto a = std::make_shared<Args>();
   init->add_option("--quantities", a->spec.quantities, "EventConv quantities: 3, 4, 6 or 7")->check(CLI::IsMember({3, 4, 6, 7}))->capture_default_str();
@@ -27,7 +70,12 @@ Runner add_model_command(CLI::App& app) {
   init->add_option("--seed", a->seed, "random seed")->capture_default_str();
   init->add_option("OUT", a->out, "output .safetensors")->required();
   info->add_option("MODEL", a->in, "model .safetensors")->required();
-  return [a, init]() {
+  calibrate->add_option("MODEL", a->in, "model .safetensors (a calibration it has is replaced)")->required();
+  calibrate->add_option("--data", a->data, "graph samples with noise rates, from `evdenoise dataset build`")->required();
+  calibrate->add_option("--out", a->out, "the calibrated model to write (.safetensors)")->required();
+  calibrate->add_flag("--weigh-tags", a->weigh_tags, "every scene tag (light level, noise rate) weighs the same in the fit, however many samples carry it");
+  return [a, init, calibrate]() {
+    if (calibrate->parsed()) return run_calibrate(a->in, a->data, a->out, a->weigh_tags);
     if (init->parsed()) {
       const GnnTransformer m = GnnTransformer::random(a->spec, a->seed);
       m.save(a->out);

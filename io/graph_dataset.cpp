@@ -3,6 +3,7 @@
 #include <hdf5.h>
 
 #include <nlohmann/json.hpp>
+#include <map>
 #include <utility>
 
 #include "io/error.hpp"
@@ -67,11 +68,26 @@ std::int64_t read_int_attribute(const std::string& path, hid_t group, const char
 
 }  // namespace
 
+std::vector<double> tag_balanced_weights(const GraphSamples& samples, int split) {
+  std::map<std::string, double> per_tag;
+  std::vector<const std::string*> tags;
+  for (std::size_t i = 0; i < samples.size(); ++i)
+    if (samples.split[i] == split) {
+      tags.push_back(&samples.scenes.at(samples.scene[i]).tag);
+      per_tag[*tags.back()] += 1;
+    }
+  std::vector<double> w(tags.size());
+  const double share = static_cast<double>(tags.size()) / static_cast<double>(per_tag.size());
+  for (std::size_t i = 0; i < tags.size(); ++i) w[i] = share / per_tag.at(*tags[i]);
+  return w;
+}
+
 void write_graph_samples(const std::string& path, const GraphSamples& s) {
   const auto n = static_cast<hsize_t>(s.size());
   const auto k = static_cast<hsize_t>(s.N_max);
   if (s.x.size() != n * k || s.y.size() != n * k || s.t.size() != n * k || s.label.size() != n || s.split.size() != n ||
-      s.scene.size() != n || s.event_index.size() != n || (!s.p.empty() && s.p.size() != n * k))
+      s.scene.size() != n || s.event_index.size() != n || (!s.p.empty() && s.p.size() != n * k) ||
+      (!s.noise_rate.empty() && s.noise_rate.size() != n))
     throw FormatError(path, 0, "graph samples of inconsistent sizes");
   Id file(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
   if (!file.ok()) throw FormatError(path, 0, "cannot create the HDF5 file");
@@ -87,6 +103,11 @@ void write_graph_samples(const std::string& path, const GraphSamples& s) {
   write_array(path, group.get(), "split", H5T_NATIVE_UINT8, s.split, n, 0);
   write_array(path, group.get(), "scene", H5T_NATIVE_UINT16, s.scene, n, 0);
   write_array(path, group.get(), "event_index", H5T_NATIVE_UINT64, s.event_index, n, 0);
+  if (!s.noise_rate.empty()) {
+    write_array(path, group.get(), "noise_rate", H5T_NATIVE_FLOAT, s.noise_rate, n, 0);
+    write_int_attribute(group.get(), "noise_support_us", s.noise_support_us);
+    write_int_attribute(group.get(), "noise_window_us", s.noise_window_us);
+  }
   write_int_attribute(group.get(), "L", s.L);
   write_int_attribute(group.get(), "T_us", s.T_us);
   write_int_attribute(group.get(), "N_max", s.N_max);
@@ -125,6 +146,11 @@ GraphSamples read_graph_samples(const std::string& path) {
   s.split = read_array<std::uint8_t>(path, group.get(), "split", H5T_NATIVE_UINT8, n, 0);
   s.scene = read_array<std::uint16_t>(path, group.get(), "scene", H5T_NATIVE_UINT16, n, 0);
   s.event_index = read_array<std::uint64_t>(path, group.get(), "event_index", H5T_NATIVE_UINT64, n, 0);
+  if (H5Lexists(group.get(), "noise_rate", H5P_DEFAULT) > 0) {
+    s.noise_rate = read_array<float>(path, group.get(), "noise_rate", H5T_NATIVE_FLOAT, n, 0);
+    s.noise_support_us = read_int_attribute(path, group.get(), "noise_support_us");
+    s.noise_window_us = read_int_attribute(path, group.get(), "noise_window_us");
+  }
   Id a(H5Aopen(group.get(), "scenes", H5P_DEFAULT), H5Aclose);
   if (!a.ok()) throw FormatError(path, 0, "no attribute /samples scenes");
   Id type(H5Aget_type(a.get()), H5Tclose);

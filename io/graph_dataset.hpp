@@ -10,7 +10,10 @@
 //   /samples/split                       uint8   [n]         0 train, 1 test
 //   /samples/scene                       uint16  [n]         index into the scene list
 //   /samples/event_index                 uint64  [n]         the event's position in its scene file
-//   attributes of /samples: L, T_us, N_max (int64), scenes (JSON text: [{"path", "tag"}, ...])
+//   /samples/noise_rate                  float32 [n]         the stream's noise rate then, Hz/pixel
+//                                                            (stages/noise_rate.hpp; absent in older files)
+//   attributes of /samples: L, T_us, N_max (int64), scenes (JSON text: [{"path", "tag"}, ...]),
+//   with noise_rate: noise_support_us, noise_window_us (int64), how it was measured
 #pragma once
 
 #include <cstdint>
@@ -28,6 +31,8 @@ struct GraphSamples {
   std::vector<std::uint8_t> nodes, label, split;
   std::vector<std::uint16_t> scene;
   std::vector<std::uint64_t> event_index;
+  std::vector<float> noise_rate;  // per sample; empty when the file has none
+  std::int64_t noise_support_us = 0, noise_window_us = 0;  // how noise_rate was measured
   struct Scene {
     std::string path, tag;
   };
@@ -35,6 +40,11 @@ struct GraphSamples {
 
   std::size_t size() const { return nodes.size(); }
 };
+
+// One weight per sample of split `split` (0 train, 1 test), in sample order, such that every scene
+// tag has the same total and the mean is 1: each light level or noise rate counts the same,
+// however many scenes and samples carry it.
+std::vector<double> tag_balanced_weights(const GraphSamples& samples, int split);
 
 // Both throw FormatError naming the file and the dataset or attribute that is wrong.
 void write_graph_samples(const std::string& path, const GraphSamples& samples);

@@ -1,5 +1,6 @@
 #include "model/gnn_transformer.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <stdexcept>
@@ -42,7 +43,7 @@ int parse_int(const std::map<std::string, std::string>& meta, const std::string&
 
 std::string ModelSpec::name() const {
   return std::to_string(quantities) + "Q, " + std::to_string(layers) + " layer" + (layers == 1 ? "" : "s") + (polarity ? ", polarity" : "") +
-         (embedding > 0 ? ", width " + std::to_string(embedding) : "");
+         (embedding > 0 ? ", width " + std::to_string(embedding) : "") + (calibration ? ", noise-calibrated" : "");
 }
 
 std::map<std::string, std::vector<std::int64_t>> expected_tensors(const ModelSpec& spec) {
@@ -110,10 +111,16 @@ void GnnTransformer::build_from_tensors(const std::string& origin) {
   if (spec_.T_us < 1) throw ModelError(origin + ": metadata 'T_us' must be positive");
   if (spec_.N_max < 1 || spec_.N_max > 64) throw ModelError(origin + ": metadata 'N_max' must be 1..64");
   if (!(spec_.threshold >= 0.f && spec_.threshold <= 1.f)) throw ModelError(origin + ": metadata 'threshold' must be in [0, 1]");
+  try {
+    spec_.calibration = NoiseCalibration::from_metadata(meta);
+  } catch (const std::invalid_argument& e) {
+    throw ModelError(origin + ": " + e.what());
+  }
+  static const char* const kSpecKeys[] = {"quantities", "layers", "L", "T_us", "N_max", "threshold", "polarity", "width",
+                                          "noise_calibration", "noise_support_us", "noise_window_us"};
+  spec_.extra_metadata.clear();
   for (const auto& [key, value] : meta)
-    if (key != "quantities" && key != "layers" && key != "L" && key != "T_us" && key != "N_max" && key != "threshold" && key != "polarity" &&
-        key != "width")
-      spec_.extra_metadata[key] = value;
+    if (std::find(std::begin(kSpecKeys), std::end(kSpecKeys), key) == std::end(kSpecKeys)) spec_.extra_metadata[key] = value;
 
   const auto expected = expected_tensors(spec_);
   for (const auto& [name, shape] : expected) {
@@ -201,11 +208,19 @@ GnnTransformer GnnTransformer::random(const ModelSpec& spec, std::uint64_t seed)
                    {"trained_on", "nothing: random initialisation, seed " + std::to_string(seed)}};
   if (spec.polarity) file.metadata["polarity"] = "1";
   if (spec.embedding > 0) file.metadata["width"] = std::to_string(spec.embedding);
+  if (spec.calibration) spec.calibration->to_metadata(file.metadata);
   for (const auto& [k, v] : spec.extra_metadata) file.metadata[k] = v;
   return from_tensors(file, "random model");
 }
 
 void GnnTransformer::save(const std::string& path) const { write_safetensors(path, tensors_); }
+
+GnnTransformer GnnTransformer::with_calibration(const std::optional<NoiseCalibration>& calibration) const {
+  TensorFile file = tensors_;
+  for (const char* key : {"noise_calibration", "noise_support_us", "noise_window_us"}) file.metadata.erase(key);
+  if (calibration) calibration->to_metadata(file.metadata);
+  return from_tensors(file, "calibrated model");
+}
 
 // The forward pass runs on tiles of GraphBatch::kTile events: one fixed-size Eigen array per
 // feature, so a whole tile's activations stay in vector registers from the node features to the
@@ -344,7 +359,14 @@ __attribute__((flatten)) void GnnTransformer::score_tiles(const GraphBatch& batc
       for (std::size_t e = 0; e < valid; ++e)
         for (std::size_t i = 0; i < 2; ++i) trace->logits[2 * (first + e) + i] = logits[i][static_cast<Eigen::Index>(e)];
     // softmax(logits)[1] = 1 / (1 + exp(l0 - l1))
-    const Lane p = 1.f / (1.f + (logits[0] - logits[1]).exp());
+    Lane minus_z = logits[0] - logits[1];
+    if (spec_.calibration) {
+      const auto& w = spec_.calibration->w;
+      const Lane l = -minus_z;
+      const Lane u = (Lane(Eigen::Map<const Lane>(batch.noise_rate.data() + first)).max(0.f) + static_cast<float>(NoiseCalibration::kRateOffsetHz)).log();
+      minus_z = -(static_cast<float>(w[0]) * l + static_cast<float>(w[1]) * u + static_cast<float>(w[2]) * l * u + static_cast<float>(w[3]));
+    }
+    const Lane p = 1.f / (1.f + minus_z.exp());
     for (std::size_t e = 0; e < valid; ++e) p_real[first + e] = p[static_cast<Eigen::Index>(e)];
   }
 }

@@ -11,10 +11,12 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "model/graph_batch.hpp"
+#include "model/noise_calibration.hpp"
 #include "model/safetensors.hpp"
 
 namespace evd {
@@ -32,11 +34,14 @@ struct ModelSpec {
   std::int64_t T_us = 50'000; // and reaches T back in time
   int N_max = 10;             // nodes per graph, the event included
   float threshold = 0.5f;     // kept when p(real) >= threshold
+  // Beyond the paper: p(real) recalibrated by the stream's noise rate, which score() then reads
+  // from GraphBatch::noise_rate (model/noise_calibration.hpp; metadata "noise_calibration").
+  std::optional<NoiseCalibration> calibration;
   std::map<std::string, std::string> extra_metadata;  // what trained it, etc.
 
   int inputs() const { return quantities + (polarity ? 1 : 0); }  // k: quantities per node
   int width() const { return embedding > 0 ? embedding : inputs(); }  // features of h and the transformer
-  std::string name() const;  // "7Q, 2 layers" (+ ", polarity") (+ ", width 16")
+  std::string name() const;  // "7Q, 2 layers" (+ ", polarity") (+ ", width 16") (+ ", noise-calibrated")
 };
 
 class GnnTransformer {
@@ -48,6 +53,8 @@ class GnnTransformer {
   static GnnTransformer random(const ModelSpec& spec, std::uint64_t seed);
   static GnnTransformer from_tensors(const TensorFile& file, const std::string& origin);
   void save(const std::string& path) const;
+  // The same network with another calibration (std::nullopt: none), its metadata to match.
+  GnnTransformer with_calibration(const std::optional<NoiseCalibration>& calibration) const;
 
   const ModelSpec& spec() const { return spec_; }
   const TensorFile& tensors() const { return tensors_; }

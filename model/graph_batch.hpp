@@ -27,6 +27,9 @@ struct GraphBatch {
   // Feature `f` of node `j` of event `e` at [j * capacity + e]; fp is the node's polarity (1 ON,
   // 0 OFF), read only by models that take polarity.
   std::vector<float> fx, fy, ft, fp;
+  // Per event: the stream's noise rate (Hz/pixel, stages/noise_rate.hpp) when it came; read only
+  // by noise-calibrated models.
+  std::vector<float> noise_rate;
 
   void reset(int n_max, std::size_t cap) {
     max_nodes = n_max;
@@ -37,6 +40,7 @@ struct GraphBatch {
     fy.assign(fx.size(), 0.f);
     ft.assign(fx.size(), 0.f);
     fp.assign(fx.size(), 0.f);
+    noise_rate.assign(capacity, 0.f);
   }
   // Node `node` of event `e`: a neighbour at (dx, dy) pixels from the event and `age_us` older
   // (0 for the event itself), of polarity `p`, in a volume of half-width L and depth T.

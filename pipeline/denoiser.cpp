@@ -18,6 +18,7 @@
 #include <thread>
 
 #include "stages/filters/event_filter.hpp"
+#include "stages/noise_rate.hpp"
 #include "stages/shard_stage.hpp"
 
 namespace evd {
@@ -46,6 +47,9 @@ struct Denoiser::Impl {
   float threshold;
   int shard_count;
   std::vector<std::unique_ptr<ShardStage>> shards;
+  // A noise-calibrated model's input, measured here, in stream order before the chunk is split,
+  // so that no shard or thread count can change it. Used only by the producer (under `producer`).
+  std::unique_ptr<NoiseRateEstimator> noise_rate;
 
   tbb::task_arena arena;
   std::unique_ptr<flow::graph> graph;
@@ -103,6 +107,7 @@ struct Denoiser::Impl {
       const std::size_t graph_batch = config.mode == Mode::sequential ? 1 : config.batch_size;
       for (int s = 0; s < shard_count; ++s)
         shards.push_back(std::make_unique<ShardStage>(config.geometry, window, layout, s, graph_batch));
+      if (spec.calibration) noise_rate = std::make_unique<NoiseRateEstimator>(config.geometry, spec.calibration->rate);
     }
     arena.execute([&] { build_graph(); });
     if (config.mode == Mode::batch && config.batch_size > 1)
@@ -183,6 +188,10 @@ struct Denoiser::Impl {
     if (!pending || pending->events.empty()) return;
     WorkChunkPtr c = std::move(pending);
     pending.reset();
+    if (noise_rate) {
+      c->noise_rate.resize(c->events.size());
+      noise_rate->estimate(c->events, c->noise_rate);
+    }
     // Sequential mode runs each event through the graph on this thread, with nothing to hand
     // off; so does a denoiser with no worker threads.
     if (config.mode == Mode::sequential || workers == 0) {

@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "stages/graph_builder.hpp"
+#include "stages/noise_rate.hpp"
 
 namespace evd {
 
@@ -22,26 +23,38 @@ std::vector<std::uint64_t> choose_balanced(const std::vector<std::uint8_t>& labe
 }
 
 void append_graph_samples(EventReader& reader, const std::vector<std::uint64_t>& chosen, const Window& window, std::uint16_t scene,
-                          double train_fraction, std::uint64_t seed, GraphSamples& out) {
+                          double train_fraction, std::uint64_t seed, GraphSamples& out, const NoiseRateParams& rate) {
   if (out.N_max != window.N_max || out.L != window.L || out.T_us != window.T_us)
     throw std::invalid_argument("graph samples: the window differs from the file's");
+  if (out.size() == 0) {
+    out.noise_support_us = rate.support_us;
+    out.noise_window_us = rate.window_us;
+  }
+  if (out.noise_support_us != rate.support_us || out.noise_window_us != rate.window_us)
+    throw std::invalid_argument("graph samples: the noise rate is measured differently from the file's");
   NeighbourhoodIndex index(reader.geometry(), window);
+  NoiseRateEstimator noise(reader.geometry(), rate);
+  std::vector<float> rates;
   const GraphBuilder builder(window);
   GraphBatch batch;
   batch.reset(window.N_max, chosen.size());
   std::vector<Neighbour> neighbours;
   std::vector<std::uint8_t> labels;
+  std::vector<float> chosen_rates;
   EventChunk chunk;
   std::uint64_t position = 0;
   std::size_t next = 0;
   while (next < chosen.size() && reader.read(chunk)) {
     if (!chunk.has_labels()) throw std::invalid_argument("graph samples need a labelled stream");
+    rates.resize(chunk.size());
+    noise.estimate(chunk.events, rates);
     for (std::size_t i = 0; i < chunk.size(); ++i, ++position) {
       const Event& e = chunk.events[i];
       if (next < chosen.size() && chosen[next] == position) {
         index.query(e, neighbours);
         builder.append(batch, e, neighbours);
         labels.push_back(chunk.labels[i]);
+        chosen_rates.push_back(rates[i]);
         ++next;
       }
       index.insert(e);
@@ -72,15 +85,23 @@ void append_graph_samples(EventReader& reader, const std::vector<std::uint64_t>&
     out.split.push_back(split[s]);
     out.scene.push_back(scene);
     out.event_index.push_back(chosen[s]);
+    out.noise_rate.push_back(chosen_rates[s]);
   }
 }
 
-std::vector<float> score_graph_samples(const GnnTransformer& model, const GraphSamples& samples) {
+std::vector<float> score_graph_samples(const GnnTransformer& model, const GraphSamples& samples, std::vector<float>* logit_diff) {
   const ModelSpec& spec = model.spec();
   if (spec.N_max != samples.N_max || spec.L != samples.L || spec.T_us != samples.T_us)
     throw std::invalid_argument("the samples' window (L " + std::to_string(samples.L) + ", T " + std::to_string(samples.T_us) + " us, N_max " +
                                 std::to_string(samples.N_max) + ") is not the model's");
   if (spec.polarity && samples.p.empty()) throw std::invalid_argument("the model takes polarity and these samples have none (an older file: rebuild it)");
+  if (spec.calibration) {
+    if (samples.noise_rate.empty())
+      throw std::invalid_argument("the model is noise-calibrated and these samples have no noise rate (an older file: rebuild it)");
+    if (samples.noise_support_us != spec.calibration->rate.support_us || samples.noise_window_us != spec.calibration->rate.window_us)
+      throw std::invalid_argument("the samples' noise rate is measured differently (support " + std::to_string(samples.noise_support_us) + " us, window " +
+                                  std::to_string(samples.noise_window_us) + " us) from the model's calibration");
+  }
   constexpr std::size_t kBatch = 4096;
   std::vector<float> p(samples.size());
   GraphBatch batch;
@@ -91,6 +112,7 @@ std::vector<float> score_graph_samples(const GnnTransformer& model, const GraphS
     batch.size = n;
     for (std::size_t e = 0; e < n; ++e) {
       batch.nodes[e] = samples.nodes[first + e];
+      if (!samples.noise_rate.empty()) batch.noise_rate[e] = samples.noise_rate[first + e];
       for (std::size_t j = 0; j < N; ++j) {
         batch.x(static_cast<int>(j), e) = samples.x[(first + e) * N + j];
         batch.y(static_cast<int>(j), e) = samples.y[(first + e) * N + j];
@@ -98,7 +120,16 @@ std::vector<float> score_graph_samples(const GnnTransformer& model, const GraphS
         if (!samples.p.empty()) batch.p(static_cast<int>(j), e) = samples.p[(first + e) * N + j];
       }
     }
-    model.score(batch, p.data() + first);
+    if (logit_diff) {
+      GnnTransformer::Trace trace;
+      trace.h.resize(n * static_cast<std::size_t>(spec.width()));
+      trace.logits.resize(2 * n);
+      model.score(batch, p.data() + first, &trace);
+      logit_diff->resize(samples.size());
+      for (std::size_t e = 0; e < n; ++e) (*logit_diff)[first + e] = trace.logits[2 * e + 1] - trace.logits[2 * e];
+    } else {
+      model.score(batch, p.data() + first);
+    }
   }
   return p;
 }

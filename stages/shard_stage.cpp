@@ -53,6 +53,7 @@ ShardBatchesPtr ShardStage::process(const WorkChunkPtr& chunk) {
       }
       index_.query(e, scratch_);
       builder_.append(batch->graphs, e, scratch_);
+      if (!chunk->noise_rate.empty()) batch->graphs.noise_rate[batch->graphs.size - 1] = chunk->noise_rate[i];
       batch->index.push_back(i);
     }
     index_.insert(e);

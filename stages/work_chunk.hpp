@@ -23,6 +23,7 @@ struct WorkChunk {
   std::vector<Event> events;
   std::vector<Decision> decisions;  // filled by the shards' inference, one per event
   std::vector<std::int64_t> enqueued_ns;  // per event, when it entered the pipeline (for latency)
+  std::vector<float> noise_rate;  // per event, for a noise-calibrated model (stages/noise_rate.hpp); else empty
 };
 using WorkChunkPtr = std::shared_ptr<WorkChunk>;
 

@@ -18,11 +18,13 @@ add_executable(evdenoise_tests
   io/picture_test.cpp
   model/golden_test.cpp
   model/model_file_test.cpp
+  model/noise_calibration_test.cpp
   stages/index_test.cpp
   stages/noise_injection_test.cpp
   stages/dvs_simulator_test.cpp
   stages/kogtl_test.cpp
   stages/graph_sampling_test.cpp
+  stages/noise_rate_test.cpp
   stages/metrics_test.cpp
   stages/filters_test.cpp
   pipeline/denoiser_test.cpp

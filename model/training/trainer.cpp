@@ -43,17 +43,10 @@ Pass evaluate(TorchGnnTransformer& model, const GraphTensors& data, int batch, b
 }  // namespace
 
 torch::Tensor tag_weights(const GraphSamples& samples, int split) {
-  std::map<std::string, double> per_tag;
-  std::vector<const std::string*> tags;
-  for (std::size_t i = 0; i < samples.size(); ++i)
-    if (samples.split[i] == split) {
-      tags.push_back(&samples.scenes.at(samples.scene[i]).tag);
-      per_tag[*tags.back()] += 1;
-    }
-  torch::Tensor w = torch::empty({static_cast<std::int64_t>(tags.size())});
+  const std::vector<double> weights = tag_balanced_weights(samples, split);
+  torch::Tensor w = torch::empty({static_cast<std::int64_t>(weights.size())});
   auto a = w.accessor<float, 1>();
-  const double share = static_cast<double>(tags.size()) / static_cast<double>(per_tag.size());
-  for (std::size_t i = 0; i < tags.size(); ++i) a[static_cast<std::int64_t>(i)] = static_cast<float>(share / per_tag.at(*tags[i]));
+  for (std::size_t i = 0; i < weights.size(); ++i) a[static_cast<std::int64_t>(i)] = static_cast<float>(weights[i]);
   return w;
 }
 

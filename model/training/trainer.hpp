@@ -48,8 +48,7 @@ struct TrainCallbacks {
   std::function<void(const EpochReport&)> epoch;
 };
 
-// One weight per sample of split `split` (in sample order) such that every scene tag has the same
-// total and the mean is 1: what weigh_tags trains with.
+// tag_balanced_weights (io/graph_dataset.hpp) as a tensor: what weigh_tags trains with.
 torch::Tensor tag_weights(const GraphSamples& samples, int split);
 
 // Throws std::invalid_argument when the data has too few train samples or of one class only.

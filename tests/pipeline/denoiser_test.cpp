@@ -8,7 +8,12 @@
 #include <sstream>
 #include <thread>
 
+#include <numeric>
+#include <set>
+
+#include "io/reader.hpp"
 #include "pipeline/denoiser.hpp"
+#include "stages/graph_sampling.hpp"
 #include "stages/filters/event_filter.hpp"
 #include "stages/graph_builder.hpp"
 #include "tests/stages/brute_force.hpp"
@@ -75,6 +80,54 @@ TEST(Denoiser, IdenticalForEveryModeBatchThreadShardAndTile) {
       ASSERT_EQ(decisions[i].keep, reference[i] >= model->spec().threshold);
     }
   }
+}
+
+// A noise-calibrated model reads the stream's noise rate, measured before the chunk is split:
+// it must not change with the settings either, and must equal the rate the graph samples store.
+TEST(Denoiser, ANoiseCalibratedModelIsTheSameForEverySettingAndAsItsStoredSamples) {
+  const Geometry g{48, 32};
+  test::ScratchDir dir;
+  EventChunk stream;
+  stream.events = test::crowded_stream(g, 3000, 22);
+  for (std::size_t i = 0; i < stream.size(); ++i) stream.labels.push_back(i % 2 ? kReal : kNoise);
+  test::write_events(dir.file("s.h5"), stream, g);
+  ModelSpec spec;
+  spec.T_us = 4000;
+  spec.polarity = true;
+  NoiseCalibration calibration;
+  calibration.w = {1.2, -0.6, -0.2, 0.4};
+  calibration.rate = {300, 5000};  // this short dense stream's scale
+  auto model = std::make_shared<const GnnTransformer>(GnnTransformer::random(spec, 8).with_calibration(calibration));
+  GraphSamples samples;
+  samples.T_us = spec.T_us;
+  std::vector<std::uint64_t> every(stream.size());
+  std::iota(every.begin(), every.end(), 0);
+  auto reader = open_reader(dir.file("s.h5"));
+  append_graph_samples(*reader, every, Window{spec.L, spec.T_us, spec.N_max}, 0, 0.5, 1, samples, calibration.rate);
+  const std::vector<float> stored = score_graph_samples(*model, samples);
+  std::set<float> rates(samples.noise_rate.begin(), samples.noise_rate.end());
+  ASSERT_GT(rates.size(), 20u) << "the rate should vary along the stream";
+  for (const auto& [mode, batch, threads, shards] : {std::tuple{Mode::batch, std::size_t{256}, 2, 0}, std::tuple{Mode::batch, std::size_t{5}, 2, 3},
+                                                     std::tuple{Mode::batch, std::size_t{1}, 1, 1}, std::tuple{Mode::sequential, std::size_t{1}, 1, 1}}) {
+    DenoiserConfig c;
+    c.geometry = g;
+    c.mode = mode;
+    c.batch_size = batch;
+    c.threads = threads;
+    c.shards = shards;
+    c.tile_width = 8;
+    const auto decisions = run(model, stream.events, c, 97);
+    ASSERT_EQ(decisions.size(), stream.size());
+    for (std::size_t i = 0; i < stream.size(); ++i)
+      ASSERT_EQ(decisions[i].score, stored[i]) << "batch " << batch << " threads " << threads << " shards " << shards << " event " << i;
+  }
+  const auto uncalibrated = std::make_shared<const GnnTransformer>(model->with_calibration(std::nullopt));
+  DenoiserConfig c;
+  c.geometry = g;
+  const auto plain = run(uncalibrated, stream.events, c, 97);
+  std::size_t differ = 0;
+  for (std::size_t i = 0; i < stream.size(); ++i) differ += plain[i].score != stored[i];
+  EXPECT_GT(differ, stream.size() / 2) << "the calibration should change the scores";
 }
 
 TEST(Denoiser, CallbackDeliversInInputOrderAndCountsInvalidEvents) {

@@ -1,11 +1,12 @@
 // Dataset building: balanced choice by seed, each sample's graph equal to the brute-force local
-// volume over the whole stream, an 80/20 split per class, and the graph-sample file read back
-// exactly; a file that is not one is refused with its name.
+// volume over the whole stream, its noise rate the stream's there, an 80/20 split per class, and
+// the graph-sample file read back exactly; a file that is not one is refused with its name.
 #include <gtest/gtest.h>
 
 #include "io/graph_dataset.hpp"
 #include "stages/graph_builder.hpp"
 #include "stages/graph_sampling.hpp"
+#include "stages/noise_rate.hpp"
 #include "tests/stages/brute_force.hpp"
 #include "tests/support.hpp"
 
@@ -71,6 +72,13 @@ TEST(GraphSampling, GraphsEqualTheBruteForceVolumeAndTheFileRoundTrips) {
   EXPECT_EQ(back.nodes, samples.nodes);
   EXPECT_EQ(back.split, samples.split);
   EXPECT_EQ(back.event_index, samples.event_index);
+  EXPECT_EQ(back.noise_rate, samples.noise_rate);
+  EXPECT_EQ(back.noise_support_us, NoiseRateParams{}.support_us);
+  EXPECT_EQ(back.noise_window_us, NoiseRateParams{}.window_us);
+  // Each sample's noise rate is the estimate over the whole stream at its event.
+  std::vector<float> rates(stream.size());
+  NoiseRateEstimator(g, NoiseRateParams{}).estimate(stream.events, rates);
+  for (std::size_t s = 0; s < samples.size(); ++s) ASSERT_EQ(samples.noise_rate[s], rates[samples.event_index[s]]) << "sample " << s;
   ASSERT_EQ(back.scenes.size(), 1u);
   EXPECT_EQ(back.scenes[0].tag, "test");
   EXPECT_EQ(back.T_us, 3000);

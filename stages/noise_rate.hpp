@@ -1,0 +1,37 @@
+// A causal estimate of a stream's background-activity rate, the input of a noise-calibrated
+// model (model/noise_calibration.hpp): events per second per pixel that none of their 8
+// neighbours supported within `support_us` (BAF's test), counted over the trailing `window_us`
+// (over the time seen so far while the stream is younger than that, and at least 1 ms).
+//
+// Promises: an event's rate counts the events up to and including it, in stream order, and
+// nothing after it: a stream cut anywhere gives the same rates before the cut. Events outside the
+// geometry are not counted and get the rate of the event before them.
+#pragma once
+
+#include <deque>
+#include <span>
+#include <vector>
+
+#include "model/noise_calibration.hpp"
+#include "stages/filters/neighbour_support.hpp"
+
+namespace evd {
+
+class NoiseRateEstimator {
+ public:
+  NoiseRateEstimator(const Geometry& geometry, const NoiseRateParams& params);
+  // The rate after each event of `events` (the stream's next events, in time order), Hz/pixel.
+  void estimate(std::span<const Event> events, std::span<float> rate_hz);
+
+ private:
+  NoiseRateParams params_;
+  double pixels_;
+  NeighbourSupportFilter support_;
+  std::vector<Decision> supported_;
+  std::deque<std::int64_t> unsupported_;  // times of the unsupported events within the window
+  std::int64_t first_t_ = 0;
+  bool started_ = false;
+  float last_ = 0.f;
+};
+
+}  // namespace evd
