@@ -22,6 +22,7 @@ Runner add_dataset_command(CLI::App& app) {
     double train = 0.8;
     std::uint64_t seed = 1;
     Window window;
+    NoiseRateParams noise;
     ReaderFlags reader;
   };
   auto a = std::make_shared<Args>();
@@ -33,6 +34,12 @@ Runner add_dataset_command(CLI::App& app) {
   cmd->add_option("--L", a->window.L, "volume half-width, pixels")->capture_default_str();
   cmd->add_option("--T-us", a->window.T_us, "volume depth, microseconds")->capture_default_str();
   cmd->add_option("--N-max", a->window.N_max, "nodes per graph")->capture_default_str();
+  cmd->add_option("--noise-support-us", a->noise.support_us, "noise rate: an event no 8-neighbour preceded this recently is unsupported")
+      ->check(CLI::Range(std::int64_t{1}, std::int64_t{1} << 29))
+      ->capture_default_str();
+  cmd->add_option("--noise-window-us", a->noise.window_us, "noise rate: unsupported events are counted over this trailing window")
+      ->check(CLI::Range(std::int64_t{1}, std::int64_t{1} << 40))
+      ->capture_default_str();
   a->reader.add_to(*cmd);
   return [a]() {
     GraphSamples samples;
@@ -60,7 +67,7 @@ Runner add_dataset_command(CLI::App& app) {
       if (chosen.size() < 2 * a->per_class)
         std::fprintf(stderr, "warning: %s has only %zu events of its smaller class; took as many of each\n", path.c_str(), chosen.size() / 2);
       auto reader = open_reader(path, a->reader.options());
-      append_graph_samples(*reader, chosen, a->window, static_cast<std::uint16_t>(s), a->train, scene_seed, samples);
+      append_graph_samples(*reader, chosen, a->window, static_cast<std::uint16_t>(s), a->train, scene_seed, samples, a->noise);
       samples.scenes.push_back({path, tag});
       std::printf("scene %zu %s%s%s: %zu events, %zu sampled (half real)\n", s, path.c_str(), tag.empty() ? "" : " @", tag.c_str(),
                   labels.size(), chosen.size());

@@ -42,7 +42,9 @@ int run_calibrate(const std::string& in, const std::string& data, const std::str
   report_split(network, samples, before, 1);
   const GnnTransformer reloaded = GnnTransformer::load(out);  // what the pipeline will load
   std::printf("\nafter, calibrated (the file written, read back):");
-  report_split(reloaded, samples, score_graph_samples(reloaded, samples), 1);
+  const std::vector<float> after = score_graph_samples(reloaded, samples);
+  report_split(reloaded, samples, after, 0);
+  report_split(reloaded, samples, after, 1);
   return 0;
 }
 

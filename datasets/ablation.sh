@@ -61,6 +61,14 @@ for r in "${runs[@]}"; do
   train $r &
 done
 wait
+# Beyond the paper, with no training: the best row's network with the shipped model's noise
+# calibration (`evdenoise model calibrate --weigh-tags`), a row of its own.
+calibrated="$out/ablation/7q-2l-polarity-noise-calibrated.log"
+if ! grep -qs '^AUC' "$calibrated"; then
+  "$cli" model calibrate "$out/ablation/7q-2l-polarity.safetensors" --data "$out/benchmark.h5" --weigh-tags \
+    --out "${calibrated%.log}.safetensors" > "$calibrated"
+fi
+runs+=("benchmark 2 7 --polarity --noise-calibrated")
 # The paper's supplementary table (ED-KoGTL, another data set): train (test) accuracy per Case and subset.
 declare -A paper=(
   [0-3]="77.59 (72.28)" [0-4]="78.21 (73.19)" [0-6]="78.72 (72.05)" [0-7]="77.77 (76.09)"
@@ -75,10 +83,13 @@ for r in "${runs[@]}"; do
   # shellcheck disable=SC2086
   set -- $r
   log="$out/ablation/$(name "$@").log"
-  # The two "all" rows: the train split, then the test split.
-  row() { grep '^all ' "$log" | sed -n "$1p" | awk '{print $2" | "$3" | "$4" | "$5" | "$6}'; }
+  # The last two "all" rows: the train split, then the test split (a calibration's log has the
+  # network's test split before them).
+  row() { grep '^all ' "$log" | tail -n 2 | sed -n "$1p" | awk '{print $2" | "$3" | "$4" | "$5" | "$6}'; }
   auc=$(grep '^AUC' "$log" | tail -n 1 | awk '{print $4}')
-  kept=$(grep -o 'kept epoch [0-9]* of [0-9]*' "$log" | tail -n 1 | awk '{print $3" of "$5}')
+  network_log="$log"
+  [ "${4:-}" != --polarity ] || [ "${5:-}" != --noise-calibrated ] || network_log="$out/ablation/7q-2l-polarity.log"
+  kept=$(grep -o 'kept epoch [0-9]* of [0-9]*' "$network_log" | tail -n 1 | awk '{print $3" of "$5}')
   quoted="-"
   if [ "$1" = benchmark ] && [ $# -eq 3 ]; then quoted=${paper[$2-$3]}; fi
   echo "| ${cases[$2]} | $(label "$@") | $(row 1) | $(row 2) | $auc | ${kept:-?} | $quoted |" >> "$table"

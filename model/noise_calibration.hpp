@@ -21,7 +21,9 @@ namespace evd {
 
 // How the rate is measured; a calibration holds only for the rate it was fitted on.
 struct NoiseRateParams {
-  std::int64_t support_us = 1000;     // an event is unsupported when no 8-neighbour fired this recently
+  // Chosen on the train split of the benchmark set among 100, 250, 500, 1000 and 2000 us and windows
+  // of 30, 100 and 300 ms (`evdenoise model calibrate` reports both splits).
+  std::int64_t support_us = 250;      // an event is unsupported when no 8-neighbour fired this recently
   std::int64_t window_us = 100'000;   // unsupported events are counted over this trailing window
   bool operator==(const NoiseRateParams&) const = default;
 };
