@@ -41,18 +41,21 @@ BENCHMARK_CAPTURE(BM_Filter, hotpixel, "hotpixel")->Unit(benchmark::kMillisecond
 BENCHMARK_CAPTURE(BM_Filter, hotpixel_stcf, "hotpixel,stcf")->Unit(benchmark::kMillisecond);
 
 // The streaming pipeline on the caller's thread alone (threads 1, batch 256): the model (7Q, 2+2
-// layers, random weights: the speed of the architecture, not of a trained model) or a filter.
+// layers, random weights: the speed of the architecture, not of a trained model), with and without
+// the noise calibration (whose rate estimate runs in the pipeline), or a filter.
 void BM_Pipeline(benchmark::State& state, const char* what) {
   const auto& events = recording();
   const std::string spec = what;
-  const auto model = std::make_shared<const evd::GnnTransformer>(evd::GnnTransformer::random(evd::ModelSpec{}, 7));
+  evd::ModelSpec model_spec;
+  if (spec == "model-calibrated") model_spec.calibration = evd::NoiseCalibration{{}, {1.2, -0.7, -0.1, 1.2}};  // the shipped model's form
+  const auto model = std::make_shared<const evd::GnnTransformer>(evd::GnnTransformer::random(model_spec, 7));
   std::uint64_t kept = 0;
   for (auto _ : state) {
     state.PauseTiming();
     evd::DenoiserConfig config;
     config.geometry = {346, 260};
     config.threads = 1;
-    auto denoiser = spec == "model" ? std::make_unique<evd::Denoiser>(model, config)
+    auto denoiser = spec.starts_with("model") ? std::make_unique<evd::Denoiser>(model, config)
                                     : std::make_unique<evd::Denoiser>(evd::make_filter(spec, config.geometry), config);
     denoiser->set_callback([&](std::span<const evd::Event>, std::span<const evd::Decision> d) { kept += d.front().keep; });
     state.ResumeTiming();
@@ -63,6 +66,7 @@ void BM_Pipeline(benchmark::State& state, const char* what) {
   state.SetItemsProcessed(static_cast<std::int64_t>(events.size() * state.iterations()));
 }
 BENCHMARK_CAPTURE(BM_Pipeline, model, "model")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Pipeline, model_calibrated, "model-calibrated")->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Pipeline, baf, "baf")->Unit(benchmark::kMillisecond);
 
 // The floor a 3x3 timestamp filter can reach here: a bare loop with no score, no validity check

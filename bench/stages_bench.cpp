@@ -1,5 +1,6 @@
 // The stages one by one, on the real DAVIS346 recording (or a synthetic stream without it):
-// index insert + query, graph building, and inference per batch size.
+// index insert + query, graph building, the stream noise rate, and inference per batch size,
+// with and without the noise calibration.
 // Run: build/bench/evdenoise_bench_stages
 #include <benchmark/benchmark.h>
 
@@ -7,6 +8,7 @@
 
 #include "model/gnn_transformer.hpp"
 #include "stages/graph_builder.hpp"
+#include "stages/noise_rate.hpp"
 #include "stages/shard_stage.hpp"
 
 namespace {
@@ -50,9 +52,27 @@ void BM_ShardGraphBuilding(benchmark::State& state) {
 }
 BENCHMARK(BM_ShardGraphBuilding)->Unit(benchmark::kMillisecond);
 
+// What a noise-calibrated model adds before the shards: one pass of the estimator over the stream.
+void BM_NoiseRate(benchmark::State& state) {
+  const auto& events = recording();
+  std::vector<float> rates(events.size());
+  for (auto _ : state) {
+    evd::NoiseRateEstimator estimator(kGeometry, evd::NoiseRateParams{});
+    for (std::size_t start = 0; start < events.size(); start += 512) {
+      const std::size_t n = std::min<std::size_t>(512, events.size() - start);
+      estimator.estimate(std::span(events).subspan(start, n), std::span(rates).subspan(start, n));
+    }
+    benchmark::DoNotOptimize(rates.data());
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(events.size() * state.iterations()));
+}
+BENCHMARK(BM_NoiseRate)->Unit(benchmark::kMillisecond);
+
+// Arguments: batch size, and 1 for the noise calibration (the shipped model's form).
 void BM_Inference(benchmark::State& state) {
   const auto batch_size = static_cast<std::size_t>(state.range(0));
   evd::ModelSpec spec;  // 7Q, 2 + 2 layers
+  if (state.range(1)) spec.calibration = evd::NoiseCalibration{{}, {1.2, -0.7, -0.1, 1.2}};
   const evd::GnnTransformer model = evd::GnnTransformer::random(spec, 1);
   // Real graphs: the first events of the recording with their neighbours.
   const auto& events = recording();
@@ -63,6 +83,7 @@ void BM_Inference(benchmark::State& state) {
   for (std::size_t i = 0; batch.size < batch_size; ++i) {
     index.query(events[20'000 + i], out);
     evd::GraphBuilder(kWindow).append(batch, events[20'000 + i], out);
+    batch.noise_rate[batch.size - 1] = 1.f + static_cast<float>(i % 7);
     index.insert(events[20'000 + i]);
   }
   std::vector<float> p(batch_size);
@@ -72,7 +93,7 @@ void BM_Inference(benchmark::State& state) {
   }
   state.SetItemsProcessed(static_cast<std::int64_t>(batch_size * state.iterations()));
 }
-BENCHMARK(BM_Inference)->Arg(1)->Arg(16)->Arg(64)->Arg(256)->Arg(1024)->Arg(4096);
+BENCHMARK(BM_Inference)->ArgNames({"batch", "calibrated"})->ArgsProduct({{1, 16, 64, 256, 1024, 4096}, {0}})->Args({256, 1})->Args({4096, 1});
 
 }  // namespace
 

@@ -6,13 +6,15 @@ namespace evd {
 
 NoiseRateEstimator::NoiseRateEstimator(const Geometry& geometry, const NoiseRateParams& params)
     : params_(params), pixels_(static_cast<double>(geometry.width) * static_cast<double>(geometry.height)),
-      support_(geometry, NeighbourSupportParams{"noise-rate", 1, params.support_us, 1, false}) {
+      support_(geometry, NeighbourSupportParams{"noise-rate", 1, params.support_us, 1, false}),
+      steady_scale_(1e6 / (static_cast<double>(params.window_us) * pixels_)) {
   if (params.window_us < 1) throw std::invalid_argument("noise rate: the window must be positive");
 }
 
 void NoiseRateEstimator::estimate(std::span<const Event> events, std::span<float> rate_hz) {
   supported_.resize(events.size());
   support_.decide(events, supported_);
+  if (unsupported_.size() < tail_ + events.size()) unsupported_.resize(tail_ + events.size());
   for (std::size_t i = 0; i < events.size(); ++i) {
     const Decision& d = supported_[i];
     if (d.valid) {
@@ -21,12 +23,21 @@ void NoiseRateEstimator::estimate(std::span<const Event> events, std::span<float
         first_t_ = t;
         started_ = true;
       }
-      if (!d.keep) unsupported_.push_back(t);
-      while (!unsupported_.empty() && unsupported_.front() <= t - params_.window_us) unsupported_.pop_front();
-      const std::int64_t span_us = std::clamp<std::int64_t>(t - first_t_, 1000, params_.window_us);
-      last_ = static_cast<float>(static_cast<double>(unsupported_.size()) * 1e6 / (static_cast<double>(span_us) * pixels_));
+      unsupported_[tail_] = t;
+      tail_ += d.keep ^ 1u;
+      while (head_ < tail_ && unsupported_[head_] <= t - params_.window_us) ++head_;
+      const auto count = static_cast<double>(tail_ - head_);
+      const std::int64_t age_us = t - first_t_;
+      last_ = static_cast<float>(age_us >= params_.window_us
+                                     ? count * steady_scale_
+                                     : count * 1e6 / (static_cast<double>(std::max<std::int64_t>(age_us, 1000)) * pixels_));
     }
     rate_hz[i] = last_;
+  }
+  if (head_ > 4096 && head_ * 2 > tail_) {
+    std::copy(unsupported_.begin() + static_cast<std::ptrdiff_t>(head_), unsupported_.begin() + static_cast<std::ptrdiff_t>(tail_), unsupported_.begin());
+    tail_ -= head_;
+    head_ = 0;
   }
 }
 

@@ -8,7 +8,6 @@
 // geometry are not counted and get the rate of the event before them.
 #pragma once
 
-#include <deque>
 #include <span>
 #include <vector>
 
@@ -28,7 +27,12 @@ class NoiseRateEstimator {
   double pixels_;
   NeighbourSupportFilter support_;
   std::vector<Decision> supported_;
-  std::deque<std::int64_t> unsupported_;  // times of the unsupported events within the window
+  // Times of the unsupported events in [head_, tail_), those within the window: a vector with a
+  // moving head, compacted now and then, and appended to without a branch (every event's time is
+  // written at tail_, which moves on when it is unsupported); a deque cost half the estimate.
+  std::vector<std::int64_t> unsupported_;
+  std::size_t head_ = 0, tail_ = 0;
+  double steady_scale_;  // Hz/pixel per counted event once the stream is a window old
   std::int64_t first_t_ = 0;
   bool started_ = false;
   float last_ = 0.f;
