@@ -128,6 +128,18 @@ TEST(Denoiser, ANoiseCalibratedModelIsTheSameForEverySettingAndAsItsStoredSample
   std::size_t differ = 0;
   for (std::size_t i = 0; i < stream.size(); ++i) differ += plain[i].score != stored[i];
   EXPECT_GT(differ, stream.size() / 2) << "the calibration should change the scores";
+  // Samples without rates (an older file) or with rates measured otherwise are refused, by name.
+  GraphSamples older = samples;
+  older.noise_rate.clear();
+  EXPECT_THROW(score_graph_samples(*model, older), std::invalid_argument);
+  GraphSamples other = samples;
+  other.noise_support_us = 1000;
+  try {
+    score_graph_samples(*model, other);
+    ADD_FAILURE() << "no error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("support 1000 us"), std::string::npos) << e.what();
+  }
 }
 
 TEST(Denoiser, CallbackDeliversInInputOrderAndCountsInvalidEvents) {

@@ -7,10 +7,12 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "io/graph_dataset.hpp"
 #include "io/picture.hpp"
 #include "io/writer.hpp"
 #include "pipeline/evaluation.hpp"
 #include "stages/filters/event_filter.hpp"
+#include "stages/graph_sampling.hpp"
 #include "stages/noise_injection.hpp"
 #include "tests/support.hpp"
 
@@ -250,6 +252,40 @@ TEST(EvalCommand, PrintsBothTablesAndWritesTablesPlotsAndRenders) {
   EXPECT_NE(test::run_cli("eval " + dir.file("bar.h5") + " --filters nosuch --out " + dir.file("f")), 0);
   EXPECT_NE(test::run_cli("eval " + dir.file("bar.h5") + " --filters none --out " + dir.file("f")), 0);  // nothing to evaluate
   EXPECT_NE(test::run_cli("eval " + dir.file("missing.h5")), 0);
+}
+
+// `model calibrate` fits a model to the noise rates of a graph-sample file; `eval --dataset`
+// decides the scene through the pipeline, which measures the rate itself, and must find what the
+// stored samples say.
+TEST(ModelCalibrateCommand, WritesACalibratedModelThatThePipelineScoresAsItsSamples) {
+  test::ScratchDir dir;
+  write_bar_in_noise(dir.file("bar.h5"));
+  std::string out;
+  ASSERT_EQ(test::run_cli("dataset build " + dir.file("d.h5") + " " + dir.file("bar.h5") + "@bar --per-class 300"), 0);
+  ASSERT_EQ(test::run_cli("model init " + dir.file("m.safetensors") + " --polarity"), 0);
+  ASSERT_EQ(test::run_cli("model calibrate " + dir.file("m.safetensors") + " --data " + dir.file("d.h5") + " --out " + dir.file("c.safetensors"), &out), 0) << out;
+  EXPECT_NE(out.find("z = "), std::string::npos) << out;
+  const GnnTransformer calibrated = GnnTransformer::load(dir.file("c.safetensors"));
+  ASSERT_TRUE(calibrated.spec().calibration.has_value());
+  EXPECT_NE(calibrated.spec().extra_metadata.at("calibrated_with").find("model calibrate"), std::string::npos);
+  const GraphSamples samples = read_graph_samples(dir.file("d.h5"));
+  const std::vector<float> p = score_graph_samples(calibrated, samples);
+  Confusion stored;
+  for (std::size_t i = 0; i < samples.size(); ++i)
+    if (samples.split[i] == 1) stored.add(samples.label[i] == kReal, p[i] >= calibrated.spec().threshold);
+  ASSERT_EQ(test::run_cli("eval --dataset " + dir.file("d.h5") + " --filters none --model " + dir.file("c.safetensors") + " --out " + dir.file("g"), &out), 0)
+      << out;
+  const auto g = nlohmann::json::parse(std::ifstream(dir.file("g/eval.json")));
+  const auto& confusion = g["groups"][0]["methods"][0]["confusion"];
+  EXPECT_EQ(confusion["TP"].get<std::uint64_t>(), stored.tp);
+  EXPECT_EQ(confusion["FP"].get<std::uint64_t>(), stored.fp);
+  EXPECT_EQ(confusion["TN"].get<std::uint64_t>(), stored.tn);
+  EXPECT_EQ(confusion["FN"].get<std::uint64_t>(), stored.fn);
+  // A file without rates cannot calibrate: a clear refusal, not a crash.
+  GraphSamples older = samples;
+  older.noise_rate.clear();
+  write_graph_samples(dir.file("old.h5"), older);
+  EXPECT_NE(test::run_cli("model calibrate " + dir.file("m.safetensors") + " --data " + dir.file("old.h5") + " --out " + dir.file("x.safetensors")), 0);
 }
 
 TEST(FilterCommand, UsesTheShippedModelByDefaultAndScoresLabelledInput) {
