@@ -16,19 +16,19 @@ int run_calibrate(const std::string& in, const std::string& data, const std::str
   const GnnTransformer network = GnnTransformer::load(in).with_calibration(std::nullopt);
   const GraphSamples samples = read_graph_samples(data);
   if (samples.noise_rate.empty()) throw CLI::ValidationError("--data", data + " has no noise rates (an older file: rebuild it with `evdenoise dataset build`)");
-  std::vector<float> logit_diff, rate;
+  std::vector<float> logit_diff, train_rate;
   const std::vector<float> before = score_graph_samples(network, samples, &logit_diff);
   std::vector<float> train_logit;
   std::vector<std::uint8_t> train_label;
   for (std::size_t i = 0; i < samples.size(); ++i)
     if (samples.split[i] == 0) {
       train_logit.push_back(logit_diff[i]);
-      rate.push_back(samples.noise_rate[i]);
+      train_rate.push_back(samples.noise_rate[i]);
       train_label.push_back(samples.label[i]);
     }
   const NoiseRateParams params{samples.noise_support_us, samples.noise_window_us};
   const std::vector<double> weights = weigh_tags ? tag_balanced_weights(samples, 0) : std::vector<double>{};
-  const NoiseCalibration fit = fit_noise_calibration(train_logit, rate, train_label, params, weights);
+  const NoiseCalibration fit = fit_noise_calibration(train_logit, train_rate, train_label, params, weights);
   GnnTransformer calibrated = network.with_calibration(fit);
   TensorFile file = calibrated.tensors();
   file.metadata["calibrated_on"] = data;

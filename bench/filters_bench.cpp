@@ -5,6 +5,7 @@
 #include <benchmark/benchmark.h>
 
 #include "bench/demo_recording.hpp"
+#include "bench/shipped_calibration.hpp"
 #include "pipeline/denoiser.hpp"
 #include "stages/filters/event_filter.hpp"
 
@@ -47,7 +48,7 @@ void BM_Pipeline(benchmark::State& state, const char* what) {
   const auto& events = recording();
   const std::string spec = what;
   evd::ModelSpec model_spec;
-  if (spec == "model-calibrated") model_spec.calibration = evd::NoiseCalibration{{}, {1.2, -0.7, -0.1, 1.2}};  // the shipped model's form
+  if (spec == "model-calibrated") model_spec.calibration = evd::bench::shipped_calibration();
   const auto model = std::make_shared<const evd::GnnTransformer>(evd::GnnTransformer::random(model_spec, 7));
   std::uint64_t kept = 0;
   for (auto _ : state) {

@@ -5,6 +5,7 @@
 #include <benchmark/benchmark.h>
 
 #include "bench/demo_recording.hpp"
+#include "bench/shipped_calibration.hpp"
 
 #include "model/gnn_transformer.hpp"
 #include "stages/graph_builder.hpp"
@@ -72,7 +73,7 @@ BENCHMARK(BM_NoiseRate)->Unit(benchmark::kMillisecond);
 void BM_Inference(benchmark::State& state) {
   const auto batch_size = static_cast<std::size_t>(state.range(0));
   evd::ModelSpec spec;  // 7Q, 2 + 2 layers
-  if (state.range(1)) spec.calibration = evd::NoiseCalibration{{}, {1.2, -0.7, -0.1, 1.2}};
+  if (state.range(1)) spec.calibration = evd::bench::shipped_calibration();
   const evd::GnnTransformer model = evd::GnnTransformer::random(spec, 1);
   // Real graphs: the first events of the recording with their neighbours.
   const auto& events = recording();

@@ -219,7 +219,7 @@ GnnTransformer GnnTransformer::with_calibration(const std::optional<NoiseCalibra
   TensorFile file = tensors_;
   for (const char* key : {"noise_calibration", "noise_support_us", "noise_window_us"}) file.metadata.erase(key);
   if (calibration) calibration->to_metadata(file.metadata);
-  return from_tensors(file, "calibrated model");
+  return from_tensors(file, calibration ? "calibrated model" : "uncalibrated model");
 }
 
 // The forward pass runs on tiles of GraphBatch::kTile events: one fixed-size Eigen array per
