@@ -48,15 +48,23 @@ for format in text csv aedat2 aedat3 aedat4 evt2 evt3 dat hdf5 mat libcaer; do
   rm -rf "$corpus"  # the fuzzer adds to its corpus: start each run from the seeds alone
   mkdir -p "$corpus"
   for s in $(seed_for "$format"); do [ -f "$seeds/$s" ] && cp "$seeds/$s" "$corpus/"; done
-  for r in tests/fuzz/regressions/"$format"-*; do [ -f "$r" ] && cp "$r" "$corpus/"; done
+  for r in tests/fuzz/regressions/"$format"-* tests/fuzz/huge-allocations/"$format"-*; do
+    [ -f "$r" ] && cp "$r" "$corpus/"
+  done
   [ "$format" = aedat3 ] && printf '#!AER-DAT3.1\r\n#Source 1: DAVIS346\r\n#!END-HEADER\r\n' > "$corpus/header"
   # libhdf5 and libmatio leak small allocations on some corrupt files (inside the libraries,
   # not in our calls); leak checking stays on for every reader of our own.
   # They also ask malloc for whatever a corrupt size says; glibc returns NULL for an impossible
-  # size and they report it, where ASan would abort unless told to behave the same way.
+  # size and they report it, where ASan would abort unless told to behave the same way. A size
+  # that is merely absurd (12 GB for a 15 KB file, huge-allocations/hdf5-object-header-size-12GB.h5)
+  # succeeds lazily outside ASan and fails on the read that follows, in under a second; under
+  # ASan, poisoning its shadow on free takes longer than the 10 s timeout, so allocations past
+  # 1 GB fail here as an impossible one would.
   leaks=1
   asan="${ASAN_OPTIONS:-}"
-  case "$format" in hdf5|mat) leaks=0; asan="detect_leaks=0:allocator_may_return_null=1:$asan" ;; esac
+  case "$format" in
+    hdf5|mat) leaks=0; asan="detect_leaks=0:allocator_may_return_null=1:max_allocation_size_mb=1024:$asan" ;;
+  esac
   echo "[fuzz] $format: ${seconds}s"
   if ! ASAN_OPTIONS="$asan" "$build/tests/fuzz/fuzz_$format" "$corpus" -seed="$fuzz_seed" -runs="$fuzz_runs" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
        -detect_leaks=$leaks \
