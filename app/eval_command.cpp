@@ -102,7 +102,7 @@ void write_renders(const std::filesystem::path& dir, const LabelledStream& s, co
 
 
 struct EvalArgs {
-  std::string in, dataset, split = "test", filters = "all", model, protocol = "balanced", out;
+  std::string in, dataset, split = "test", tune_on = "scored", filters = "all", model, protocol = "balanced", out;
   double warmup_ms = 100, window_ms = 10, render_ms = 20;
   std::size_t per_class = 0, batch = 256;
   std::uint64_t seed = 1;
@@ -194,9 +194,13 @@ int evaluate_stream(const EvalArgs& a, const std::vector<std::string>& filters, 
 int evaluate_dataset(const EvalArgs& a, const std::vector<std::string>& filters, const std::shared_ptr<const GnnTransformer>& model) {
   const GraphSamples samples = read_graph_samples(a.dataset);
   const int split = a.split == "train" ? 0 : a.split == "test" ? 1 : -1;
-  std::vector<std::vector<std::uint64_t>> chosen(samples.scenes.size());
-  for (std::size_t i = 0; i < samples.size(); ++i)
+  const bool tune_on_train = a.tune_on == "train";
+  if (tune_on_train && split != 1) throw CLI::ValidationError("--tune-on", "train needs --split test: tuning and scoring on the same samples is --tune-on scored");
+  std::vector<std::vector<std::uint64_t>> chosen(samples.scenes.size()), tune(samples.scenes.size());
+  for (std::size_t i = 0; i < samples.size(); ++i) {
     if (split < 0 || samples.split[i] == split) chosen.at(samples.scene[i]).push_back(samples.event_index[i]);
+    if (tune_on_train && samples.split[i] == 0) tune.at(samples.scene[i]).push_back(samples.event_index[i]);
+  }
   std::map<std::string, std::vector<std::vector<MethodResult>>> by_tag;  // tag -> per scene -> per method
   std::vector<std::vector<MethodResult>> every;
   std::size_t scored = 0;
@@ -213,6 +217,8 @@ int evaluate_dataset(const EvalArgs& a, const std::vector<std::string>& filters,
     o.warmup_us = 0;
     std::sort(chosen[s].begin(), chosen[s].end());
     o.chosen = chosen[s];
+    std::sort(tune[s].begin(), tune[s].end());
+    o.tune_on = tune[s];
     const Evaluation eval(stream, o);
     scored += eval.scored_count();
     const std::string what = "scene " + std::to_string(s + 1) + "/" + std::to_string(samples.scenes.size()) + " " + (scene.tag.empty() ? scene.path : scene.tag) + " ";
@@ -237,11 +243,13 @@ int evaluate_dataset(const EvalArgs& a, const std::vector<std::string>& filters,
   std::printf("\n%s: the %s split, %zu sampled events (balanced: half real) from %zu scenes, each scene decided whole\n", a.dataset.c_str(),
               a.split.c_str(), scored, every.size());
   print_labelled_tables(groups.back().results);
-  print_group_tables(groups);
-  print_notes(groups.back().results);
+  const std::string tuned_on = tune_on_train ? "the train split" : "";
+  print_group_tables(groups, tuned_on);
+  print_best_filters(groups, tuned_on);
+  print_notes(groups.back().results, tuned_on);
   const std::filesystem::path dir = a.out.empty() ? std::filesystem::path(std::filesystem::path(a.dataset).filename().string() + ".eval") : std::filesystem::path(a.out);
   std::filesystem::create_directories(dir);
-  write_tables(dir, {{"dataset", a.dataset}, {"split", a.split}, {"scored", scored}, {"scenes", every.size()}}, groups, 0, 1);
+  write_tables(dir, {{"dataset", a.dataset}, {"split", a.split}, {"tune_on", a.tune_on}, {"scored", scored}, {"scenes", every.size()}}, groups, 0, 1);
   write_roc_png(dir / "roc.png", groups.back().results);
   std::printf("\nwrote %s: eval.csv, eval.json, roc.png\n", dir.string().c_str());
   return 0;
@@ -257,6 +265,11 @@ Runner add_eval_command(CLI::App& app) {
   in->excludes(dataset);
   dataset->excludes(in);
   cmd->add_option("--split", a->split, "--dataset: which samples are scored")->check(CLI::IsMember({"test", "train", "all"}))->capture_default_str();
+  cmd->add_option("--tune-on", a->tune_on,
+                  "--dataset: where a filter's best setting is picked: the scored samples themselves (an upper bound), or the train split "
+                  "(with --split test: tuned as the model is trained)")
+      ->check(CLI::IsMember({"scored", "train"}))
+      ->capture_default_str();
   cmd->add_option("--filters", a->filters,
                   "all, none, or filter specs separated by commas (nnb,stcf:k=3,dt=2000); '+' chains filters (hotpixel+stcf)")
       ->capture_default_str();

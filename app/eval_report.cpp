@@ -54,10 +54,12 @@ void print_unlabelled_table(const std::vector<MethodResult>& results) {
                 r.events ? 100.0 * static_cast<double>(r.kept) / static_cast<double>(r.events) : 0.0, measure_text(r.esr, "%.2f").c_str(), mev_per_s(r));
 }
 
-void print_group_tables(const std::vector<ResultGroup>& groups) {
+void print_group_tables(const std::vector<ResultGroup>& groups, const std::string& tuned_on) {
   if (groups.empty()) return;
   for (const bool auc : {false, true}) {
-    std::printf(auc ? "\nAUC by group (score or parameter sweep):\n" : "\naccuracy by group (default setting / best setting of the sweep):\n");
+    if (auc) std::printf("\nAUC by group (score or parameter sweep):\n");
+    else if (tuned_on.empty()) std::printf("\naccuracy by group (default setting / best setting of the sweep):\n");
+    else std::printf("\naccuracy by group (default setting / the sweep's setting best on %s):\n", tuned_on.c_str());
     std::printf("%-28s", "method");
     for (const auto& g : groups) std::printf(" %15s", g.name.c_str());
     std::printf("\n");
@@ -80,10 +82,33 @@ void print_group_tables(const std::vector<ResultGroup>& groups) {
   }
 }
 
-void print_notes(const std::vector<MethodResult>& results) {
+void print_best_filters(const std::vector<ResultGroup>& groups, const std::string& tuned_on) {
+  if (groups.empty()) return;
+  std::printf("\nthe best filter in each group, %s:\n", tuned_on.empty() ? "setting and all, on these very events" : ("setting and all, picked on " + tuned_on).c_str());
+  std::printf("%-10s %-40s %10s %10s %10s\n", "group", "filter, setting", tuned_on.empty() ? "" : "where tuned", "accuracy", "model");
+  for (const auto& g : groups) {
+    const MethodResult* best = nullptr;
+    std::optional<BestSetting> best_at;
+    const MethodResult* model = nullptr;
+    for (const auto& r : g.results) {
+      if (r.roc_sweep == "score") model = &r;
+      const auto b = best_setting(r);
+      if (b && (!best_at || b->tune_accuracy > best_at->tune_accuracy)) best = &r, best_at = b;
+    }
+    if (!best) continue;
+    char setting[160];
+    std::snprintf(setting, sizeof setting, "%s %s=%g", best->name.c_str(), best->roc_sweep.c_str(), best_at->value);
+    const Measure m = model ? measures(model->confusion).accuracy : Measure{};
+    std::printf("%-10s %-40s %10s %10s %10s\n", g.name.c_str(), setting, tuned_on.empty() ? "" : measure_text(best_at->tune_accuracy * 100, "%.2f").c_str(),
+                measure_text(best_at->accuracy * 100, "%.2f").c_str(), m ? measure_text(*m * 100, "%.2f").c_str() : "-");
+  }
+}
+
+void print_notes(const std::vector<MethodResult>& results, const std::string& tuned_on) {
   std::printf("\nSR = TP/(TP+FP), NR = FN/(TN+FN), SNR = TP/FN as the paper defines them; outSNR = TP/FP; SNR dB = 10 log10(TP/FP).\n");
   std::printf("AUC: score = threshold sweep of the model; dt/period = parameter sweep of a rule filter (1/16 to 16 times its value);\n");
-  std::printf("best accuracy: the sweep's best setting on these very events (an upper bound for the filter).\n");
+  if (tuned_on.empty()) std::printf("best accuracy: the sweep's best setting on these very events (an upper bound for the filter).\n");
+  else std::printf("best accuracy: the sweep's setting best on %s, scored on these events (as a user tuning on that data would do).\n", tuned_on.c_str());
   std::printf("ESR (E-MLB) of the kept events, 30000-event slices. Mev/s: deciding the streams once on this machine");
   for (const auto& r : results)
     if (r.roc_sweep != "score" && !r.timed_as.empty()) {
@@ -103,7 +128,7 @@ void write_tables(const std::filesystem::path& dir, nlohmann::json j, const std:
   const std::string csv_path = (dir / "eval.csv").string();
   std::ofstream csv(csv_path);
   csv << "group,method,settings,TP,FP,TN,FN,accuracy,SR,NR,SNR_paper,TPR,TNR,FPR,F1,outSNR,SNR_dB,AUC,AUC_swept,best_accuracy,best_setting,"
-         "ESR,kept,events,seconds,Mev_per_s,timed_as\n";
+         "ESR,kept,events,seconds,Mev_per_s,timed_as,best_setting_tune_accuracy\n";
   const auto cell = [](const Measure& m) { return m ? measure_text(m, "%.6g") : std::string(); };  // empty cell: undefined
   std::ofstream windows(dir / "windows.csv");
   windows << "group,method,window_start_us,TP,FP,TN,FN,SR,NR\n";
@@ -118,7 +143,7 @@ void write_tables(const std::filesystem::path& dir, nlohmann::json j, const std:
           << cell(m.paper_snr) << ',' << cell(m.tpr) << ',' << cell(m.tnr) << ',' << cell(m.fpr) << ',' << cell(m.f1) << ','
           << cell(m.out_snr) << ',' << cell(m.snr_db) << ',' << cell(r.roc.auc) << ',' << r.roc_sweep << ','
           << (best ? cell(best->accuracy) : "") << ',' << (best ? cell(best->value) : "") << ',' << cell(r.esr) << ',' << r.kept << ','
-          << r.events << ',' << r.seconds << ',' << mev_per_s(r) << ",\"" << r.timed_as << "\"\n";
+          << r.events << ',' << r.seconds << ',' << mev_per_s(r) << ",\"" << r.timed_as << "\"," << (best ? cell(best->tune_accuracy) : "") << "\n";
       nlohmann::json jm;
       jm["method"] = r.name;
       jm["settings"] = r.settings;

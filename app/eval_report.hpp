@@ -21,8 +21,13 @@ struct ResultGroup {
 void print_labelled_tables(const std::vector<MethodResult>& results);
 void print_unlabelled_table(const std::vector<MethodResult>& results);
 // Accuracy (default setting / best setting of the sweep) and AUC of every method in every group.
-void print_group_tables(const std::vector<ResultGroup>& groups);
-void print_notes(const std::vector<MethodResult>& results);
+// `tuned_on` names the events the best settings were picked on ("the train split"); empty: the
+// scored events themselves.
+void print_group_tables(const std::vector<ResultGroup>& groups, const std::string& tuned_on = "");
+// Per group, the filter and setting with the best accuracy where it was tuned, and its accuracy
+// on the scored events; beside it, the model's.
+void print_best_filters(const std::vector<ResultGroup>& groups, const std::string& tuned_on = "");
+void print_notes(const std::vector<MethodResult>& results, const std::string& tuned_on = "");
 
 // eval.csv (a row per group and method) and eval.json (`header` plus every method of every group
 // with its ROC points and, given `windows_start_us`, its windows; windows.csv likewise).

@@ -38,12 +38,14 @@ MethodResult combine(const std::vector<MethodResult>& parts) {
   all.roc_sweep = parts.front().roc_sweep;
   all.sweep_values = parts.front().sweep_values;
   all.sweep.assign(all.sweep_values.size(), Confusion{});
+  all.tune_sweep.assign(parts.front().tune_sweep.size(), Confusion{});
   all.timed_as = parts.front().timed_as;
   for (const MethodResult& p : parts) {
-    if (p.name != all.name || p.sweep_values != all.sweep_values || p.roc_sweep != all.roc_sweep)
+    if (p.name != all.name || p.sweep_values != all.sweep_values || p.roc_sweep != all.roc_sweep || p.tune_sweep.size() != all.tune_sweep.size())
       throw std::invalid_argument("results of different methods cannot be combined: " + all.name + ", " + p.name);
     all.confusion += p.confusion;
     for (std::size_t i = 0; i < p.sweep.size(); ++i) all.sweep[i] += p.sweep[i];
+    for (std::size_t i = 0; i < p.tune_sweep.size(); ++i) all.tune_sweep[i] += p.tune_sweep[i];
     all.scores.insert(all.scores.end(), p.scores.begin(), p.scores.end());
     all.score_labels.insert(all.score_labels.end(), p.score_labels.begin(), p.score_labels.end());
     all.kept += p.kept;
@@ -56,10 +58,11 @@ MethodResult combine(const std::vector<MethodResult>& parts) {
 }
 
 std::optional<BestSetting> best_setting(const MethodResult& r) {
+  const std::vector<Confusion>& tune = r.tune_sweep.empty() ? r.sweep : r.tune_sweep;
   std::optional<BestSetting> best;
-  for (std::size_t i = 0; i < r.sweep.size(); ++i) {
-    const Measure a = measures(r.sweep[i]).accuracy;
-    if (a && (!best || *a > best->accuracy)) best = BestSetting{r.sweep_values[i], *a};
+  for (std::size_t i = 0; i < tune.size() && i < r.sweep.size(); ++i) {
+    const Measure t = measures(tune[i]).accuracy, a = measures(r.sweep[i]).accuracy;
+    if (t && a && (!best || *t > best->tune_accuracy)) best = BestSetting{r.sweep_values[i], *a, *t};
   }
   return best;
 }
@@ -85,6 +88,12 @@ Evaluation::Evaluation(const LabelledStream& stream, EvaluationOptions options) 
         throw std::invalid_argument("chosen event " + std::to_string(i) + " is past the stream's " + std::to_string(stream.events.size()) + " events");
       scored_[i] = 1;
     }
+    if (!options.tune_on.empty()) tune_.assign(stream.events.size(), 0);
+    for (const std::uint64_t i : options.tune_on) {
+      if (i >= stream.events.size())
+        throw std::invalid_argument("tuning event " + std::to_string(i) + " is past the stream's " + std::to_string(stream.events.size()) + " events");
+      tune_[i] = 1;
+    }
   } else {
     const std::size_t per_class = options.per_class ? options.per_class : SIZE_MAX;
     for (const std::uint64_t i : choose_balanced(stream.labels, per_class, options.seed, first)) scored_[i] = 1;
@@ -94,10 +103,10 @@ Evaluation::Evaluation(const LabelledStream& stream, EvaluationOptions options) 
     throw std::invalid_argument(options.protocol == Protocol::chosen ? "no event chosen" : "the protocol finds no event to score after the warm-up");
 }
 
-Confusion Evaluation::confusion_of(const std::vector<std::uint8_t>& keep) const {
+Confusion Evaluation::confusion_of(const std::vector<std::uint8_t>& keep, const std::vector<std::uint8_t>& mask) const {
   Confusion c;
   for (std::size_t i = 0; i < keep.size(); ++i)
-    if (scored_[i]) c.add(stream_.labels[i] == kReal, keep[i] != 0);
+    if (mask[i]) c.add(stream_.labels[i] == kReal, keep[i] != 0);
   return c;
 }
 
@@ -111,7 +120,7 @@ MethodResult Evaluation::score(std::string name, std::string settings, std::vect
   r.kept = kept.size();
   r.esr = esr(kept, stream_.geometry);
   if (labelled()) {
-    r.confusion = confusion_of(keep);
+    r.confusion = confusion_of(keep, scored_);
     WindowedConfusion windows(windows_start_us_, options_.window_us);
     for (std::size_t i = 0; i < keep.size(); ++i) windows.add(stream_.events[i].t, stream_.labels[i] == kReal, keep[i] != 0);
     r.windows = windows.windows();
@@ -131,7 +140,11 @@ MethodResult Evaluation::filter(const std::string& name, const std::string& spec
   r.timed_as = "the filter alone, one thread";
   if (!labelled()) return r;
   const FilterSweep sweep = filter_sweep(spec, stream_.geometry);
-  for (const std::string& s : sweep.specs) r.sweep.push_back(confusion_of(run_filter(*make_filter(s, stream_.geometry), stream_.events)));
+  for (const std::string& s : sweep.specs) {
+    const std::vector<std::uint8_t> swept = run_filter(*make_filter(s, stream_.geometry), stream_.events);
+    r.sweep.push_back(confusion_of(swept, scored_));
+    if (!tune_.empty()) r.tune_sweep.push_back(confusion_of(swept, tune_));
+  }
   r.sweep_values = sweep.values;
   r.roc_sweep = sweep.key;
   if (!sweep.specs.empty()) r.roc = roc_from_settings(r.sweep);

@@ -38,6 +38,9 @@ struct EvaluationOptions {
   std::size_t per_class = 0;         // balanced: events of each class; 0 = all of the smaller class
   std::uint64_t seed = 1;
   std::vector<std::uint64_t> chosen;  // chosen: indices of the scored events
+  // chosen: indices of the events a filter's sweep is tuned on (e.g. a graph-sample file's train
+  // split, when its test split is scored); empty: the best setting is the best on the scored events.
+  std::vector<std::uint64_t> tune_on;
 };
 
 struct MethodResult {
@@ -49,6 +52,7 @@ struct MethodResult {
   std::string roc_sweep;            // what was swept: "score", "dt", "period", or "" (none)
   std::vector<double> sweep_values; // a filter's settings of the swept parameter
   std::vector<Confusion> sweep;     // and its confusion at each, over the scored events
+  std::vector<Confusion> tune_sweep;  // and over the events it is tuned on (EvaluationOptions::tune_on); else empty
   std::vector<float> scores;        // the model's p(real) on the scored events, in order
   std::vector<std::uint8_t> score_labels;
   std::vector<std::uint8_t> keep;   // per event of the stream
@@ -64,10 +68,12 @@ struct MethodResult {
 // out. Throws std::invalid_argument when the parts are not the same method.
 MethodResult combine(const std::vector<MethodResult>& parts);
 
-// A filter's best setting of its swept parameter: the highest accuracy on the scored events (the
-// setting a user tuning on this data would pick). nullopt without a sweep.
+// A filter's best setting of its swept parameter: the highest accuracy on the events it is tuned
+// on, those scored unless the result has a tune_sweep (the setting a user tuning on that data would
+// pick), with its accuracy on the scored events. nullopt without a sweep.
 struct BestSetting {
   double value, accuracy;
+  double tune_accuracy;  // on the events it was picked on: accuracy again when those are the scored ones
 };
 std::optional<BestSetting> best_setting(const MethodResult& r);
 
@@ -91,12 +97,12 @@ class Evaluation {
   const EvaluationOptions& options() const { return options_; }
 
  private:
-  Confusion confusion_of(const std::vector<std::uint8_t>& keep) const;
+  Confusion confusion_of(const std::vector<std::uint8_t>& keep, const std::vector<std::uint8_t>& mask) const;
   MethodResult score(std::string name, std::string settings, std::vector<std::uint8_t> keep) const;
 
   const LabelledStream& stream_;
   EvaluationOptions options_;
-  std::vector<std::uint8_t> scored_;
+  std::vector<std::uint8_t> scored_, tune_;
   std::size_t scored_count_ = 0;
   std::int64_t windows_start_us_ = 0;
 };
