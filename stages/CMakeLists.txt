@@ -1,7 +1,7 @@
 # stages/: the nodes of the dataflow (sources, index, graph builder, inference, filters, sinks).
 add_library(evdenoise_stages STATIC
   synthetic_scene.cpp noise_injection.cpp dvs_simulator.cpp kogtl.cpp graph_sampling.cpp metrics.cpp
-  neighbourhood_index.cpp graph_builder.cpp shard_stage.cpp noise_rate.cpp
+  neighbourhood_index.cpp graph_builder.cpp shard_stage.cpp noise_rate.cpp support_counts.cpp
   filters/event_filter.cpp filters/neighbour_support.cpp filters/subsampled.cpp filters/khodamoradi.cpp
   filters/density.cpp filters/own_pixel.cpp)
 target_link_libraries(evdenoise_stages PUBLIC evdenoise_io evdenoise_model PRIVATE ${OpenCV_IMGPROC_LIBRARIES} nanoflann::nanoflann)
@@ -14,3 +14,6 @@ set_target_properties(evdenoise_stages PROPERTIES POSITION_INDEPENDENT_CODE ON)
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   set_source_files_properties(kogtl.cpp PROPERTIES COMPILE_OPTIONS "-Wno-maybe-uninitialized;-Wno-uninitialized;-Wno-array-bounds")
 endif()
+# The support counts' comparisons are loops the compiler vectorizes at -O3 only (GCC 12's -O2
+# leaves them scalar: 3x slower).
+set_source_files_properties(support_counts.cpp PROPERTIES COMPILE_OPTIONS -O3)

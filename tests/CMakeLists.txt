@@ -25,6 +25,7 @@ add_executable(evdenoise_tests
   stages/kogtl_test.cpp
   stages/graph_sampling_test.cpp
   stages/noise_rate_test.cpp
+  stages/support_counts_test.cpp
   stages/metrics_test.cpp
   stages/filters_test.cpp
   pipeline/denoiser_test.cpp
