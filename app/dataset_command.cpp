@@ -23,6 +23,7 @@ Runner add_dataset_command(CLI::App& app) {
     std::uint64_t seed = 1;
     Window window;
     NoiseRateParams noise;
+    SupportCountParams support = SupportCountParams::standard();
     ReaderFlags reader;
   };
   auto a = std::make_shared<Args>();
@@ -39,6 +40,12 @@ Runner add_dataset_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--noise-window-us", a->noise.window_us, "noise rate: unsupported events are counted over this trailing window")
       ->check(CLI::Range(std::int64_t{1}, std::int64_t{1} << 40))
+      ->capture_default_str();
+  cmd->add_option("--support-radius", a->support.radius, "support counts over a (2R+1)^2 square, 1..7; 0: none")
+      ->check(CLI::Range(0, 7))
+      ->capture_default_str();
+  cmd->add_option("--support-windows-us", a->support.windows_us, "support counts: their windows, ascending, 1 to 16 of them")
+      ->expected(1, 16)
       ->capture_default_str();
   a->reader.add_to(*cmd);
   return [a]() {
@@ -67,7 +74,8 @@ Runner add_dataset_command(CLI::App& app) {
       if (chosen.size() < 2 * a->per_class)
         std::fprintf(stderr, "warning: %s has only %zu events of its smaller class; took as many of each\n", path.c_str(), chosen.size() / 2);
       auto reader = open_reader(path, a->reader.options());
-      append_graph_samples(*reader, chosen, a->window, static_cast<std::uint16_t>(s), a->train, scene_seed, samples, a->noise);
+      append_graph_samples(*reader, chosen, a->window, static_cast<std::uint16_t>(s), a->train, scene_seed, samples, a->noise,
+                           a->support.radius > 0 ? a->support : SupportCountParams{});
       samples.scenes.push_back({path, tag});
       std::printf("scene %zu %s%s%s: %zu events, %zu sampled (half real)\n", s, path.c_str(), tag.empty() ? "" : " @", tag.c_str(),
                   labels.size(), chosen.size());

@@ -12,32 +12,41 @@
 namespace evd::app {
 namespace {
 
-int run_calibrate(const std::string& in, const std::string& data, const std::string& out, bool weigh_tags) {
+int run_calibrate(const std::string& in, const std::string& data, const std::string& out, bool weigh_tags, bool rate_only) {
   const GnnTransformer network = GnnTransformer::load(in).with_calibration(std::nullopt);
   const GraphSamples samples = read_graph_samples(data);
   if (samples.noise_rate.empty()) throw CLI::ValidationError("--data", data + " has no noise rates (an older file: rebuild it with `evdenoise dataset build`)");
+  const SupportCountParams support = rate_only ? SupportCountParams{} : SupportCountParams{samples.support_radius, samples.support_windows_us};
   std::vector<float> logit_diff, train_rate;
   const std::vector<float> before = score_graph_samples(network, samples, &logit_diff);
   std::vector<float> train_logit;
-  std::vector<std::uint8_t> train_label;
+  std::vector<std::uint8_t> train_label, train_counts;
+  const std::size_t windows = support.windows();
   for (std::size_t i = 0; i < samples.size(); ++i)
     if (samples.split[i] == 0) {
       train_logit.push_back(logit_diff[i]);
       train_rate.push_back(samples.noise_rate[i]);
       train_label.push_back(samples.label[i]);
+      for (std::size_t d = 0; d < windows; ++d) train_counts.push_back(samples.support_counts[i * windows + d]);
     }
   const NoiseRateParams params{samples.noise_support_us, samples.noise_window_us};
   const std::vector<double> weights = weigh_tags ? tag_balanced_weights(samples, 0) : std::vector<double>{};
-  const NoiseCalibration fit = fit_noise_calibration(train_logit, train_rate, train_label, params, weights);
+  const NoiseCalibration fit = fit_noise_calibration({train_logit, train_rate, train_label, train_counts, weights}, params, support);
   GnnTransformer calibrated = network.with_calibration(fit);
   TensorFile file = calibrated.tensors();
   file.metadata["calibrated_on"] = data;
-  file.metadata["calibrated_with"] = "evdenoise model calibrate " + in + " --data " + data + (weigh_tags ? " --weigh-tags" : "") + " --out " + out;
+  file.metadata["calibrated_with"] =
+      "evdenoise model calibrate " + in + " --data " + data + (weigh_tags ? " --weigh-tags" : "") + (rate_only ? " --rate-only" : "") + " --out " + out;
   write_safetensors(out, file);
   std::printf("calibrated %s on the %zu train samples of %s (noise rate: support %lld us, window %lld us)\n", in.c_str(), train_label.size(),
               data.c_str(), static_cast<long long>(params.support_us), static_cast<long long>(params.window_us));
-  std::printf("z = %.4f l %+.4f u %+.4f l u %+.4f   (l: the network's logit difference, u = ln(rate + %.1f Hz))\n", fit.w[0], fit.w[1], fit.w[2], fit.w[3],
-              NoiseCalibration::kRateOffsetHz);
+  std::printf("z = %.4f l %+.4f u %+.4f l u %+.4f%s   (l: the network's logit difference, u = ln(rate + %.1f Hz))\n", fit.w[0], fit.w[1], fit.w[2], fit.w[3],
+              windows > 0 ? " + sum_d (a_d[c_d] + b_d[c_d] u)" : "", NoiseCalibration::kRateOffsetHz);
+  if (windows > 0) {
+    std::printf("support counts c_d over %dx%d, windows", 2 * support.radius + 1, 2 * support.radius + 1);
+    for (const auto w : support.windows_us) std::printf(" %lld", static_cast<long long>(w));
+    std::printf(" us: a table of %zu numbers\n", fit.table.size());
+  }
   std::printf("wrote %s\n\nbefore, the network alone:", out.c_str());
   report_split(network, samples, before, 1);
   const GnnTransformer reloaded = GnnTransformer::load(out);  // what the pipeline will load
@@ -55,12 +64,12 @@ Runner add_model_command(CLI::App& app) {
   cmd->require_subcommand(1);
   auto* init = cmd->add_subcommand("init", "write a randomly initialised model (safetensors)");
   auto* info = cmd->add_subcommand("info", "print a model file's architecture and window");
-  auto* calibrate = cmd->add_subcommand("calibrate", "fit a model's score to the stream's noise rate on the train split of graph samples (beyond the paper)");
+  auto* calibrate = cmd->add_subcommand("calibrate", "fit a model's score to the stream's noise rate and the events' support counts on the train split of graph samples (beyond the paper)");
   struct Args {
     ModelSpec spec;
     std::uint64_t seed = 1;
     std::string out, in, data;
-    bool weigh_tags = false;
+    bool weigh_tags = false, rate_only = false;
   };
   auto a = std::make_shared<Args>();
   init->add_option("--quantities", a->spec.quantities, "EventConv quantities: 3, 4, 6 or 7")->check(CLI::IsMember({3, 4, 6, 7}))->capture_default_str();
@@ -76,8 +85,9 @@ Runner add_model_command(CLI::App& app) {
   calibrate->add_option("--data", a->data, "graph samples with noise rates, from `evdenoise dataset build`")->required();
   calibrate->add_option("--out", a->out, "the calibrated model to write (.safetensors)")->required();
   calibrate->add_flag("--weigh-tags", a->weigh_tags, "every scene tag (light level, noise rate) weighs the same in the fit, however many samples carry it");
+  calibrate->add_flag("--rate-only", a->rate_only, "fit the noise rate's terms alone, without the samples' support counts");
   return [a, init, calibrate]() {
-    if (calibrate->parsed()) return run_calibrate(a->in, a->data, a->out, a->weigh_tags);
+    if (calibrate->parsed()) return run_calibrate(a->in, a->data, a->out, a->weigh_tags, a->rate_only);
     if (init->parsed()) {
       const GnnTransformer m = GnnTransformer::random(a->spec, a->seed);
       m.save(a->out);

@@ -5,8 +5,8 @@ target_compile_definitions(evdenoise_bench_io PRIVATE EVD_SHARED_DATA_DIR="${PRO
 
 add_executable(evdenoise_bench_stages stages_bench.cpp)
 target_link_libraries(evdenoise_bench_stages PRIVATE evdenoise::evdenoise benchmark::benchmark)
-target_compile_definitions(evdenoise_bench_stages PRIVATE EVD_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
+target_compile_definitions(evdenoise_bench_stages PRIVATE EVD_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data" EVD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_executable(evdenoise_bench_filters filters_bench.cpp)
 target_link_libraries(evdenoise_bench_filters PRIVATE evdenoise::evdenoise benchmark::benchmark)
-target_compile_definitions(evdenoise_bench_filters PRIVATE EVD_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
+target_compile_definitions(evdenoise_bench_filters PRIVATE EVD_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data" EVD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

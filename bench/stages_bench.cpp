@@ -4,12 +4,15 @@
 // Run: build/bench/evdenoise_bench_stages
 #include <benchmark/benchmark.h>
 
+#include <optional>
+
 #include "bench/demo_recording.hpp"
 #include "bench/shipped_calibration.hpp"
 
 #include "model/gnn_transformer.hpp"
 #include "stages/graph_builder.hpp"
 #include "stages/noise_rate.hpp"
+#include "stages/support_counts.hpp"
 #include "stages/shard_stage.hpp"
 
 namespace {
@@ -69,6 +72,25 @@ void BM_NoiseRate(benchmark::State& state) {
 }
 BENCHMARK(BM_NoiseRate)->Unit(benchmark::kMillisecond);
 
+// The support counts of the shipped model's calibration, over the whole sensor in stream order;
+// the argument is the square's radius (the shipped one's, and its neighbours).
+void BM_SupportCounts(benchmark::State& state) {
+  const auto& events = recording();
+  evd::SupportCountParams params = evd::bench::shipped_calibration().support;
+  params.radius = static_cast<int>(state.range(0));
+  std::vector<std::uint8_t> counts(events.size() * params.windows());
+  for (auto _ : state) {
+    evd::SupportCounter counter(kGeometry, params);
+    for (std::size_t start = 0; start < events.size(); start += 512) {
+      const std::size_t n = std::min<std::size_t>(512, events.size() - start);
+      counter.count(std::span(events).subspan(start, n), std::span(counts).subspan(start * params.windows(), n * params.windows()));
+    }
+    benchmark::DoNotOptimize(counts.data());
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(events.size() * state.iterations()));
+}
+BENCHMARK(BM_SupportCounts)->ArgName("radius")->DenseRange(2, 4)->Unit(benchmark::kMillisecond);
+
 // Arguments: batch size, and 1 for the noise calibration (the shipped model's form).
 void BM_Inference(benchmark::State& state) {
   const auto batch_size = static_cast<std::size_t>(state.range(0));
@@ -80,12 +102,19 @@ void BM_Inference(benchmark::State& state) {
   evd::NeighbourhoodIndex index(kGeometry, kWindow);
   std::vector<evd::Neighbour> out;
   evd::GraphBatch batch;
-  batch.reset(kWindow.N_max, batch_size);
+  const std::size_t windows = spec.calibration ? spec.calibration->support.windows() : 0;
+  batch.reset(kWindow.N_max, batch_size, windows);
+  std::vector<std::uint8_t> counts(windows);
+  std::optional<evd::SupportCounter> counter;
+  if (windows > 0) counter.emplace(kGeometry, spec.calibration->support);
   for (std::size_t i = 0; batch.size < batch_size; ++i) {
-    index.query(events[20'000 + i], out);
-    evd::GraphBuilder(kWindow).append(batch, events[20'000 + i], out);
+    const evd::Event& e = events[20'000 + i];
+    index.query(e, out);
+    evd::GraphBuilder(kWindow).append(batch, e, out);
     batch.noise_rate[batch.size - 1] = 1.f + static_cast<float>(i % 7);
-    index.insert(events[20'000 + i]);
+    if (counter) counter->count(std::span(&e, 1), counts);
+    for (std::size_t d = 0; d < windows; ++d) batch.support_counts[d * batch.capacity + batch.size - 1] = counts[d];
+    index.insert(e);
   }
   std::vector<float> p(batch_size);
   for (auto _ : state) {

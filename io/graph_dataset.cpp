@@ -87,7 +87,7 @@ void write_graph_samples(const std::string& path, const GraphSamples& s) {
   const auto k = static_cast<hsize_t>(s.N_max);
   if (s.x.size() != n * k || s.y.size() != n * k || s.t.size() != n * k || s.label.size() != n || s.split.size() != n ||
       s.scene.size() != n || s.event_index.size() != n || (!s.p.empty() && s.p.size() != n * k) ||
-      (!s.noise_rate.empty() && s.noise_rate.size() != n))
+      (!s.noise_rate.empty() && s.noise_rate.size() != n) || s.support_counts.size() != n * s.support_windows_us.size())
     throw FormatError(path, 0, "graph samples of inconsistent sizes");
   Id file(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
   if (!file.ok()) throw FormatError(path, 0, "cannot create the HDF5 file");
@@ -107,6 +107,12 @@ void write_graph_samples(const std::string& path, const GraphSamples& s) {
     write_array(path, group.get(), "noise_rate", H5T_NATIVE_FLOAT, s.noise_rate, n, 0);
     write_int_attribute(group.get(), "noise_support_us", s.noise_support_us);
     write_int_attribute(group.get(), "noise_window_us", s.noise_window_us);
+  }
+  if (!s.support_windows_us.empty()) {
+    const auto d = static_cast<hsize_t>(s.support_windows_us.size());
+    write_array(path, group.get(), "support_counts", H5T_NATIVE_UINT8, s.support_counts, n, d);
+    write_array(path, group.get(), "support_windows_us", H5T_NATIVE_INT64, s.support_windows_us, d, 0);
+    write_int_attribute(group.get(), "support_radius", s.support_radius);
   }
   write_int_attribute(group.get(), "L", s.L);
   write_int_attribute(group.get(), "T_us", s.T_us);
@@ -150,6 +156,16 @@ GraphSamples read_graph_samples(const std::string& path) {
     s.noise_rate = read_array<float>(path, group.get(), "noise_rate", H5T_NATIVE_FLOAT, n, 0);
     s.noise_support_us = read_int_attribute(path, group.get(), "noise_support_us");
     s.noise_window_us = read_int_attribute(path, group.get(), "noise_window_us");
+  }
+  if (H5Lexists(group.get(), "support_windows_us", H5P_DEFAULT) > 0) {
+    Id windows(H5Dopen2(group.get(), "support_windows_us", H5P_DEFAULT), H5Dclose);
+    Id windows_space(H5Dget_space(windows.get()), H5Sclose);
+    hsize_t d = 0;
+    if (H5Sget_simple_extent_ndims(windows_space.get()) != 1 || H5Sget_simple_extent_dims(windows_space.get(), &d, nullptr) < 0 || d == 0 || d > 16)
+      throw FormatError(path, 0, "/samples/support_windows_us is not a list of 1 to 16 windows");
+    s.support_windows_us = read_array<std::int64_t>(path, group.get(), "support_windows_us", H5T_NATIVE_INT64, d, 0);
+    s.support_counts = read_array<std::uint8_t>(path, group.get(), "support_counts", H5T_NATIVE_UINT8, n, d);
+    s.support_radius = static_cast<int>(read_int_attribute(path, group.get(), "support_radius"));
   }
   Id a(H5Aopen(group.get(), "scenes", H5P_DEFAULT), H5Aclose);
   if (!a.ok()) throw FormatError(path, 0, "no attribute /samples scenes");

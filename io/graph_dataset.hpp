@@ -12,8 +12,12 @@
 //   /samples/event_index                 uint64  [n]         the event's position in its scene file
 //   /samples/noise_rate                  float32 [n]         the stream's noise rate then, Hz/pixel
 //                                                            (stages/noise_rate.hpp; absent in older files)
+//   /samples/support_counts              uint8   [n, D]      the event's support counts, D windows
+//                                                            (stages/support_counts.hpp; absent in older files)
+//   /samples/support_windows_us          int64   [D]         those windows
 //   attributes of /samples: L, T_us, N_max (int64), scenes (JSON text: [{"path", "tag"}, ...]),
-//   with noise_rate: noise_support_us, noise_window_us (int64), how it was measured
+//   with noise_rate: noise_support_us, noise_window_us (int64), how it was measured; with
+//   support_counts: support_radius (int64)
 #pragma once
 
 #include <cstdint>
@@ -33,6 +37,9 @@ struct GraphSamples {
   std::vector<std::uint64_t> event_index;
   std::vector<float> noise_rate;  // per sample; empty when the file has none
   std::int64_t noise_support_us = 0, noise_window_us = 0;  // how noise_rate was measured
+  std::vector<std::uint8_t> support_counts;  // sample i, window d at [i * support_windows_us.size() + d]; may be empty
+  int support_radius = 0;                    // how they were counted
+  std::vector<std::int64_t> support_windows_us;
   struct Scene {
     std::string path, tag;
   };

@@ -43,7 +43,8 @@ int parse_int(const std::map<std::string, std::string>& meta, const std::string&
 
 std::string ModelSpec::name() const {
   return std::to_string(quantities) + "Q, " + std::to_string(layers) + " layer" + (layers == 1 ? "" : "s") + (polarity ? ", polarity" : "") +
-         (embedding > 0 ? ", width " + std::to_string(embedding) : "") + (calibration ? ", noise-calibrated" : "");
+         (embedding > 0 ? ", width " + std::to_string(embedding) : "") + (calibration ? ", noise-calibrated" : "") +
+         (calibration && calibration->support.windows() > 0 ? " with support counts" : "");
 }
 
 std::map<std::string, std::vector<std::int64_t>> expected_tensors(const ModelSpec& spec) {
@@ -116,11 +117,15 @@ void GnnTransformer::build_from_tensors(const std::string& origin) {
   } catch (const std::invalid_argument& e) {
     throw ModelError(origin + ": " + e.what());
   }
-  static const char* const kSpecKeys[] = {"quantities", "layers", "L", "T_us", "N_max", "threshold", "polarity", "width",
-                                          "noise_calibration", "noise_support_us", "noise_window_us"};
+  static const char* const kSpecKeys[] = {"quantities", "layers", "L", "T_us", "N_max", "threshold", "polarity", "width"};
+  const auto& calibration_keys = NoiseCalibration::metadata_keys();
   spec_.extra_metadata.clear();
   for (const auto& [key, value] : meta)
-    if (std::find(std::begin(kSpecKeys), std::end(kSpecKeys), key) == std::end(kSpecKeys)) spec_.extra_metadata[key] = value;
+    if (std::find(std::begin(kSpecKeys), std::end(kSpecKeys), key) == std::end(kSpecKeys) &&
+        std::find(calibration_keys.begin(), calibration_keys.end(), key) == calibration_keys.end())
+      spec_.extra_metadata[key] = value;
+  support_table_.clear();
+  if (spec_.calibration) support_table_.assign(spec_.calibration->table.begin(), spec_.calibration->table.end());
 
   const auto expected = expected_tensors(spec_);
   for (const auto& [name, shape] : expected) {
@@ -217,7 +222,7 @@ void GnnTransformer::save(const std::string& path) const { write_safetensors(pat
 
 GnnTransformer GnnTransformer::with_calibration(const std::optional<NoiseCalibration>& calibration) const {
   TensorFile file = tensors_;
-  for (const char* key : {"noise_calibration", "noise_support_us", "noise_window_us"}) file.metadata.erase(key);
+  for (const auto& key : NoiseCalibration::metadata_keys()) file.metadata.erase(key);
   if (calibration) calibration->to_metadata(file.metadata);
   return from_tensors(file, calibration ? "calibrated model" : "uncalibrated model");
 }
@@ -365,6 +370,20 @@ __attribute__((flatten)) void GnnTransformer::score_tiles(const GraphBatch& batc
       const Lane l = -minus_z;
       const Lane u = (Lane(Eigen::Map<const Lane>(batch.noise_rate.data() + first)).max(0.f) + static_cast<float>(NoiseCalibration::kRateOffsetHz)).log();
       minus_z = -(static_cast<float>(w[0]) * l + static_cast<float>(w[1]) * u + static_cast<float>(w[2]) * l * u + static_cast<float>(w[3]));
+      // The count terms: a table lookup per event and window, a gather that lanes cannot share.
+      const std::size_t windows = spec_.calibration->support.windows();
+      if (windows > 0) {
+        const std::size_t row = 2 * static_cast<std::size_t>(spec_.calibration->support.max_count() + 1);
+        for (std::size_t d = 0; d < windows; ++d) {
+          const std::uint8_t* counts = batch.support_counts.data() + d * batch.capacity + first;
+          const float* table = support_table_.data() + d * row;
+          for (std::size_t e = 0; e < GraphBatch::kTile; ++e) {
+            const auto i = static_cast<Eigen::Index>(e);
+            const float* entry = table + 2 * std::min<std::size_t>(counts[e], row / 2 - 1);
+            minus_z[i] -= entry[0] + entry[1] * u[i];
+          }
+        }
+      }
     }
     const Lane p = 1.f / (1.f + minus_z.exp());
     for (std::size_t e = 0; e < valid; ++e) p_real[first + e] = p[static_cast<Eigen::Index>(e)];
@@ -375,6 +394,9 @@ void GnnTransformer::score(const GraphBatch& batch, float* p_real, Trace* trace)
   if (batch.size == 0) return;
   if (batch.capacity % GraphBatch::kTile != 0 || batch.max_nodes != spec_.N_max)
     throw std::invalid_argument("score: a batch of " + std::to_string(batch.max_nodes) + " nodes per graph for a model of " + std::to_string(spec_.N_max));
+  if (spec_.calibration && batch.support_windows != spec_.calibration->support.windows())
+    throw std::invalid_argument("score: a batch with " + std::to_string(batch.support_windows) + " support counts per event for a model calibrated with " +
+                                std::to_string(spec_.calibration->support.windows()));
   if (trace) {
     trace->h.resize(batch.size * static_cast<std::size_t>(spec_.width()));
     trace->logits.resize(2 * batch.size);

@@ -34,14 +34,15 @@ struct ModelSpec {
   std::int64_t T_us = 50'000; // and reaches T back in time
   int N_max = 10;             // nodes per graph, the event included
   float threshold = 0.5f;     // kept when p(real) >= threshold
-  // Beyond the paper: p(real) recalibrated by the stream's noise rate, which score() then reads
-  // from GraphBatch::noise_rate (model/noise_calibration.hpp; metadata "noise_calibration").
+  // Beyond the paper: p(real) recalibrated by the stream's noise rate and, with count terms, the
+  // event's support counts, which score() then reads from GraphBatch::noise_rate and
+  // ::support_counts (model/noise_calibration.hpp; metadata "noise_calibration", "support_*").
   std::optional<NoiseCalibration> calibration;
   std::map<std::string, std::string> extra_metadata;  // what trained it, etc.
 
   int inputs() const { return quantities + (polarity ? 1 : 0); }  // k: quantities per node
   int width() const { return embedding > 0 ? embedding : inputs(); }  // features of h and the transformer
-  std::string name() const;  // "7Q, 2 layers" (+ ", polarity") (+ ", width 16") (+ ", noise-calibrated")
+  std::string name() const;  // "7Q, 2 layers" (+ ", polarity") (+ ", width 16") (+ ", noise-calibrated" (+ " with support counts"))
 };
 
 class GnnTransformer {
@@ -94,6 +95,7 @@ class GnnTransformer {
   std::vector<EncoderLayer> encoder_;
   std::vector<DecoderLayer> decoder_;
   Norm encoder_norm_, decoder_norm_;
+  std::vector<float> support_table_;  // the calibration's count terms in float, as score() adds them
 };
 
 // The tensor names and shapes a model of `spec` has, in PyTorch state_dict naming.

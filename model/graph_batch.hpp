@@ -30,8 +30,12 @@ struct GraphBatch {
   // Per event: the stream's noise rate (Hz/pixel, stages/noise_rate.hpp) when it came; read only
   // by noise-calibrated models.
   std::vector<float> noise_rate;
+  // Per event and window d: its support count (stages/support_counts.hpp) at [d * capacity + e];
+  // read only by models calibrated with count terms, empty for the others.
+  std::size_t support_windows = 0;
+  std::vector<std::uint8_t> support_counts;
 
-  void reset(int n_max, std::size_t cap) {
+  void reset(int n_max, std::size_t cap, std::size_t windows = 0) {
     max_nodes = n_max;
     capacity = (cap + kTile - 1) / kTile * kTile;
     size = 0;
@@ -41,6 +45,8 @@ struct GraphBatch {
     ft.assign(fx.size(), 0.f);
     fp.assign(fx.size(), 0.f);
     noise_rate.assign(capacity, 0.f);
+    support_windows = windows;
+    support_counts.assign(capacity * windows, 0);
   }
   // Node `node` of event `e`: a neighbour at (dx, dy) pixels from the event and `age_us` older
   // (0 for the event itself), of polarity `p`, in a volume of half-width L and depth T.

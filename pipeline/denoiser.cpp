@@ -19,6 +19,7 @@
 
 #include "stages/filters/event_filter.hpp"
 #include "stages/noise_rate.hpp"
+#include "stages/support_counts.hpp"
 #include "stages/shard_stage.hpp"
 
 namespace evd {
@@ -50,6 +51,7 @@ struct Denoiser::Impl {
   // A noise-calibrated model's input, measured here, in stream order before the chunk is split,
   // so that no shard or thread count can change it. Used only by the producer (under `producer`).
   std::unique_ptr<NoiseRateEstimator> noise_rate;
+  std::unique_ptr<SupportCounter> support_counts;
 
   tbb::task_arena arena;
   std::unique_ptr<flow::graph> graph;
@@ -108,6 +110,8 @@ struct Denoiser::Impl {
       for (int s = 0; s < shard_count; ++s)
         shards.push_back(std::make_unique<ShardStage>(config.geometry, window, layout, s, graph_batch));
       if (spec.calibration) noise_rate = std::make_unique<NoiseRateEstimator>(config.geometry, spec.calibration->rate);
+      if (spec.calibration && spec.calibration->support.windows() > 0)
+        support_counts = std::make_unique<SupportCounter>(config.geometry, spec.calibration->support);
     }
     arena.execute([&] { build_graph(); });
     if (config.mode == Mode::batch && config.batch_size > 1)
@@ -191,6 +195,10 @@ struct Denoiser::Impl {
     if (noise_rate) {
       c->noise_rate.resize(c->events.size());
       noise_rate->estimate(c->events, c->noise_rate);
+    }
+    if (support_counts) {
+      c->support_counts.resize(c->events.size() * support_counts->windows());
+      support_counts->count(c->events, c->support_counts);
     }
     // Sequential mode runs each event through the graph on this thread, with nothing to hand
     // off; so does a denoiser with no worker threads.

@@ -2,8 +2,9 @@
 //
 //   source -> shards (sharded index + graph builder, serial each) -> inference (any thread) -> sink
 //
-// For a noise-calibrated model the source also measures the stream's noise rate, per event in
-// stream order before any split (stages/noise_rate.hpp), and the graphs carry it to inference.
+// For a noise-calibrated model the source also measures the stream's noise rate and, when the
+// calibration has count terms, each event's support counts, per event in stream order before any
+// split (stages/noise_rate.hpp, stages/support_counts.hpp); the graphs carry them to inference.
 //
 // A oneTBB flow graph inside a task arena of `threads` threads, the caller's own included (the
 // library never touches global TBB state). In batch mode events travel in chunks of

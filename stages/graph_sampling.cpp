@@ -6,6 +6,7 @@
 
 #include "stages/graph_builder.hpp"
 #include "stages/noise_rate.hpp"
+#include "stages/support_counts.hpp"
 
 namespace evd {
 
@@ -23,15 +24,24 @@ std::vector<std::uint64_t> choose_balanced(const std::vector<std::uint8_t>& labe
 }
 
 void append_graph_samples(EventReader& reader, const std::vector<std::uint64_t>& chosen, const Window& window, std::uint16_t scene,
-                          double train_fraction, std::uint64_t seed, GraphSamples& out, const NoiseRateParams& rate) {
+                          double train_fraction, std::uint64_t seed, GraphSamples& out, const NoiseRateParams& rate,
+                          const SupportCountParams& support) {
   if (out.N_max != window.N_max || out.L != window.L || out.T_us != window.T_us)
     throw std::invalid_argument("graph samples: the window differs from the file's");
   if (out.size() == 0) {
     out.noise_support_us = rate.support_us;
     out.noise_window_us = rate.window_us;
+    out.support_radius = support.radius;
+    out.support_windows_us = support.windows_us;
   }
   if (out.noise_support_us != rate.support_us || out.noise_window_us != rate.window_us)
     throw std::invalid_argument("graph samples: the noise rate is measured differently from the file's");
+  if (out.support_windows_us != support.windows_us || (support.windows() > 0 && out.support_radius != support.radius))
+    throw std::invalid_argument("graph samples: the support counts are taken differently from the file's");
+  const std::size_t windows = support.windows();
+  std::unique_ptr<SupportCounter> counter;
+  if (windows > 0) counter = std::make_unique<SupportCounter>(reader.geometry(), support);
+  std::vector<std::uint8_t> counts, chosen_counts;
   NeighbourhoodIndex index(reader.geometry(), window);
   NoiseRateEstimator noise(reader.geometry(), rate);
   std::vector<float> rates;
@@ -48,6 +58,10 @@ void append_graph_samples(EventReader& reader, const std::vector<std::uint64_t>&
     if (!chunk.has_labels()) throw std::invalid_argument("graph samples need a labelled stream");
     rates.resize(chunk.size());
     noise.estimate(chunk.events, rates);
+    if (counter) {
+      counts.resize(chunk.size() * windows);
+      counter->count(chunk.events, counts);
+    }
     for (std::size_t i = 0; i < chunk.size(); ++i, ++position) {
       const Event& e = chunk.events[i];
       if (next < chosen.size() && chosen[next] == position) {
@@ -55,6 +69,8 @@ void append_graph_samples(EventReader& reader, const std::vector<std::uint64_t>&
         builder.append(batch, e, neighbours);
         labels.push_back(chunk.labels[i]);
         chosen_rates.push_back(rates[i]);
+        chosen_counts.insert(chosen_counts.end(), counts.begin() + static_cast<std::ptrdiff_t>(i * windows),
+                             counts.begin() + static_cast<std::ptrdiff_t>((i + 1) * windows));
         ++next;
       }
       index.insert(e);
@@ -87,6 +103,7 @@ void append_graph_samples(EventReader& reader, const std::vector<std::uint64_t>&
     out.event_index.push_back(chosen[s]);
     out.noise_rate.push_back(chosen_rates[s]);
   }
+  out.support_counts.insert(out.support_counts.end(), chosen_counts.begin(), chosen_counts.end());
 }
 
 std::vector<float> score_graph_samples(const GnnTransformer& model, const GraphSamples& samples, std::vector<float>* logit_diff) {
@@ -101,17 +118,24 @@ std::vector<float> score_graph_samples(const GnnTransformer& model, const GraphS
     if (samples.noise_support_us != spec.calibration->rate.support_us || samples.noise_window_us != spec.calibration->rate.window_us)
       throw std::invalid_argument("the samples' noise rate is measured differently (support " + std::to_string(samples.noise_support_us) + " us, window " +
                                   std::to_string(samples.noise_window_us) + " us) from the model's calibration");
+    const SupportCountParams& support = spec.calibration->support;
+    if (support.windows() > 0 && (samples.support_windows_us != support.windows_us || samples.support_radius != support.radius))
+      throw std::invalid_argument(samples.support_windows_us.empty()
+                                      ? "the model is calibrated with support counts and these samples have none (rebuild them with `evdenoise dataset build`)"
+                                      : "the samples' support counts are taken over another square or other windows than the model's calibration");
   }
+  const std::size_t windows = spec.calibration ? spec.calibration->support.windows() : 0;
   constexpr std::size_t kBatch = 4096;
   std::vector<float> p(samples.size());
   GraphBatch batch;
   const auto N = static_cast<std::size_t>(samples.N_max);
   for (std::size_t first = 0; first < samples.size(); first += kBatch) {
     const std::size_t n = std::min(kBatch, samples.size() - first);
-    batch.reset(samples.N_max, n);
+    batch.reset(samples.N_max, n, windows);
     batch.size = n;
     for (std::size_t e = 0; e < n; ++e) {
       batch.nodes[e] = samples.nodes[first + e];
+      for (std::size_t d = 0; d < windows; ++d) batch.support_counts[d * batch.capacity + e] = samples.support_counts[(first + e) * windows + d];
       if (!samples.noise_rate.empty()) batch.noise_rate[e] = samples.noise_rate[first + e];
       for (std::size_t j = 0; j < N; ++j) {
         batch.x(static_cast<int>(j), e) = samples.x[(first + e) * N + j];

@@ -1,5 +1,7 @@
 #include "stages/shard_stage.hpp"
 
+#include <algorithm>
+
 #include "stages/graph_builder.hpp"
 
 namespace evd {
@@ -48,12 +50,14 @@ ShardBatchesPtr ShardStage::process(const WorkChunkPtr& chunk) {
         // Sized for this shard's share of the chunk: batch storage is zeroed, and with several
         // shards most of a whole chunk's worth would be zeroed for nothing.
         batch = &out->batches.emplace_back();
-        batch->graphs.reset(window_.N_max, std::min(batch_size_, owned));
+        batch->graphs.reset(window_.N_max, std::min(batch_size_, owned), chunk->support_counts.size() / std::max<std::size_t>(1, events.size()));
         owned -= std::min(batch_size_, owned);
       }
       index_.query(e, scratch_);
       builder_.append(batch->graphs, e, scratch_);
-      if (!chunk->noise_rate.empty()) batch->graphs.noise_rate[batch->graphs.size - 1] = chunk->noise_rate[i];
+      GraphBatch& g = batch->graphs;
+      if (!chunk->noise_rate.empty()) g.noise_rate[g.size - 1] = chunk->noise_rate[i];
+      for (std::size_t d = 0; d < g.support_windows; ++d) g.support_counts[d * g.capacity + g.size - 1] = chunk->support_counts[i * g.support_windows + d];
       batch->index.push_back(i);
     }
     index_.insert(e);

@@ -24,6 +24,9 @@ struct WorkChunk {
   std::vector<Decision> decisions;  // filled by the shards' inference, one per event
   std::vector<std::int64_t> enqueued_ns;  // per event, when it entered the pipeline (for latency)
   std::vector<float> noise_rate;  // per event, for a noise-calibrated model (stages/noise_rate.hpp); else empty
+  // Per event, its support counts when the calibration has count terms (stages/support_counts.hpp):
+  // event i's at [i * windows + d]; else empty.
+  std::vector<std::uint8_t> support_counts;
 };
 using WorkChunkPtr = std::shared_ptr<WorkChunk>;
 

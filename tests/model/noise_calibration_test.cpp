@@ -1,6 +1,7 @@
-// The noise calibration (model/noise_calibration.hpp): the fit recovers the weights that made its
-// data; the identity leaves every score bit for bit; a calibrated score is the formula applied to
-// the network's logits and the batch's rates; the weights survive the file; bad ones are refused.
+// The noise calibration (model/noise_calibration.hpp): the fit recovers the weights (and count
+// tables) that made its data; the identity leaves every score bit for bit; a calibrated score is
+// the formula applied to the network's logits and the batch's rates and counts; the weights
+// survive the file; bad ones are refused.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -12,16 +13,17 @@
 namespace evd {
 namespace {
 
-GraphBatch random_batch(int n_max, std::size_t n, std::uint64_t seed) {
+GraphBatch random_batch(int n_max, std::size_t n, std::uint64_t seed, std::size_t windows = 0, int max_count = 0) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<float> f(0.05f, 0.95f), rate(0.f, 40.f);
-  std::uniform_int_distribution<int> nodes(1, n_max);
+  std::uniform_int_distribution<int> nodes(1, n_max), count(0, max_count);
   GraphBatch b;
-  b.reset(n_max, n);
+  b.reset(n_max, n, windows);
   b.size = n;
   for (std::size_t e = 0; e < n; ++e) {
     b.nodes[e] = static_cast<std::uint8_t>(nodes(rng));
     b.noise_rate[e] = rate(rng);
+    for (std::size_t d = 0; d < windows; ++d) b.support_counts[d * b.capacity + e] = static_cast<std::uint8_t>(count(rng));
     for (int j = 0; j < b.nodes[e]; ++j) {
       b.x(j, e) = f(rng);
       b.y(j, e) = f(rng);
@@ -46,18 +48,72 @@ TEST(NoiseCalibration, TheFitRecoversTheWeightsThatMadeTheData) {
     r.push_back(static_cast<float>(rate(rng)));
     y.push_back(u01(rng) < 1 / (1 + std::exp(-generator.logit(l.back(), r.back()))) ? 1 : 0);
   }
-  const NoiseCalibration fit = fit_noise_calibration(l, r, y, NoiseRateParams{});
+  const NoiseCalibration fit = fit_noise_calibration({l, r, y, {}, {}}, NoiseRateParams{});
   for (std::size_t k = 0; k < 4; ++k) EXPECT_NEAR(fit.w[k], truth[k], 0.05) << "w" << k;
+  EXPECT_TRUE(fit.table.empty());
   // Zero weights leave samples out: the second half, weighted 0, is as if absent.
   const std::size_t half = l.size() / 2;
   std::vector<double> first_half(l.size(), 0.0);
   std::fill(first_half.begin(), first_half.begin() + static_cast<std::ptrdiff_t>(half), 1.0);
   const auto head = [half](const auto& v) { return std::vector(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(half)); };
-  const NoiseCalibration weighted = fit_noise_calibration(l, r, y, NoiseRateParams{}, first_half);
-  const NoiseCalibration alone = fit_noise_calibration(head(l), head(r), head(y), NoiseRateParams{});
+  const NoiseCalibration weighted = fit_noise_calibration({l, r, y, {}, first_half}, NoiseRateParams{});
+  const auto l_head = head(l), r_head = head(r);
+  const auto y_head = head(y);
+  const NoiseCalibration alone = fit_noise_calibration({l_head, r_head, y_head, {}, {}}, NoiseRateParams{});
   for (std::size_t k = 0; k < 4; ++k) EXPECT_NEAR(weighted.w[k], alone.w[k], 1e-3) << "w" << k;
-  EXPECT_THROW(fit_noise_calibration(l, r, std::vector<std::uint8_t>(l.size(), 1), NoiseRateParams{}), std::invalid_argument);
-  EXPECT_THROW(fit_noise_calibration(l, r, y, NoiseRateParams{}, std::vector<double>(3, 1.0)), std::invalid_argument);
+  const std::vector<std::uint8_t> all_real(l.size(), 1);
+  const std::vector<double> three(3, 1.0);
+  EXPECT_THROW(fit_noise_calibration({l, r, all_real, {}, {}}, NoiseRateParams{}), std::invalid_argument);
+  EXPECT_THROW(fit_noise_calibration({l, r, y, {}, three}, NoiseRateParams{}), std::invalid_argument);
+}
+
+// Two windows over a 3x3 square (counts 0..8): a table that rises with the count, steeper at a
+// high rate, is what the fit gives back.
+NoiseCalibration count_generator() {
+  NoiseCalibration g;
+  g.w = {0.8, -0.5, -0.2, 0.3};
+  g.support = {1, {2000, 20000}};
+  const int m = g.support.max_count();
+  g.table.assign(2 * 2 * static_cast<std::size_t>(m + 1), 0.0);
+  for (std::size_t d = 0; d < 2; ++d)
+    for (int c = 1; c <= m; ++c) {
+      const std::size_t at = 2 * (d * static_cast<std::size_t>(m + 1) + static_cast<std::size_t>(c));
+      g.table[at] = (d == 0 ? 0.4 : 0.15) * c - 0.5;
+      g.table[at + 1] = (d == 0 ? 0.05 : -0.03) * c;
+    }
+  return g;
+}
+
+TEST(NoiseCalibration, TheFitRecoversTheCountTablesThatMadeTheData) {
+  const NoiseCalibration generator = count_generator();
+  std::mt19937_64 rng(12);
+  std::normal_distribution<double> logit(0, 2);
+  std::uniform_real_distribution<double> rate(0, 30), u01(0, 1);
+  std::uniform_int_distribution<int> count(0, generator.support.max_count());
+  std::vector<float> l, r;
+  std::vector<std::uint8_t> y, counts;
+  for (int i = 0; i < 300'000; ++i) {
+    l.push_back(static_cast<float>(logit(rng)));
+    r.push_back(static_cast<float>(rate(rng)));
+    const std::array<std::uint8_t, 2> c{static_cast<std::uint8_t>(count(rng)), static_cast<std::uint8_t>(count(rng))};
+    counts.insert(counts.end(), c.begin(), c.end());
+    y.push_back(u01(rng) < 1 / (1 + std::exp(-generator.logit(l.back(), r.back(), c))) ? 1 : 0);
+  }
+  const NoiseCalibration fit = fit_noise_calibration({l, r, y, counts, {}}, NoiseRateParams{}, generator.support);
+  ASSERT_EQ(fit.table.size(), generator.table.size());
+  EXPECT_EQ(fit.support, generator.support);
+  // z is what the data pins down (a constant can move between w3 and the tables): compare it on
+  // a grid of inputs.
+  for (const double li : {-2.0, 0.0, 2.0})
+    for (const double ri : {0.5, 5.0, 25.0})
+      for (std::uint8_t c0 = 0; c0 <= 8; c0 += 2)
+        for (std::uint8_t c1 = 0; c1 <= 8; c1 += 4) {
+          const std::array<std::uint8_t, 2> c{c0, c1};
+          EXPECT_NEAR(fit.logit(li, ri, c), generator.logit(li, ri, c), 0.15) << li << " " << ri << " " << int{c0} << " " << int{c1};
+        }
+  const std::vector<std::uint8_t> too_high(counts.size(), 9), too_few(3, 0);
+  EXPECT_THROW(fit_noise_calibration({l, r, y, too_high, {}}, NoiseRateParams{}, generator.support), std::invalid_argument);
+  EXPECT_THROW(fit_noise_calibration({l, r, y, too_few, {}}, NoiseRateParams{}, generator.support), std::invalid_argument);
 }
 
 TEST(NoiseCalibration, IdentityLeavesEveryScoreAndTheFormulaHoldsOtherwise) {
@@ -85,6 +141,26 @@ TEST(NoiseCalibration, IdentityLeavesEveryScoreAndTheFormulaHoldsOtherwise) {
   EXPECT_EQ(p_again, p_plain);
 }
 
+TEST(NoiseCalibration, ScoresAddTheCountTermsOfTheBatch) {
+  ModelSpec spec;
+  spec.polarity = true;
+  const GnnTransformer plain = GnnTransformer::random(spec, 3);
+  const NoiseCalibration c = count_generator();
+  const GnnTransformer calibrated = plain.with_calibration(c);
+  const GraphBatch batch = random_batch(spec.N_max, 100, 6, 2, c.support.max_count());
+  std::vector<float> p(batch.size);
+  GnnTransformer::Trace trace;
+  calibrated.score(batch, p.data(), &trace);
+  for (std::size_t e = 0; e < batch.size; ++e) {
+    const double l = static_cast<double>(trace.logits[2 * e + 1]) - trace.logits[2 * e];
+    const std::array<std::uint8_t, 2> counts{batch.support_counts[e], batch.support_counts[batch.capacity + e]};
+    EXPECT_NEAR(p[e], 1 / (1 + std::exp(-c.logit(l, batch.noise_rate[e], counts))), 2e-6) << "event " << e;
+  }
+  // A batch without counts, or with another number of windows, is refused rather than misread.
+  const GraphBatch without = random_batch(spec.N_max, 10, 6);
+  EXPECT_THROW(calibrated.score(without, p.data()), std::invalid_argument);
+}
+
 TEST(NoiseCalibration, TheFileKeepsItAndBadValuesAreRefused) {
   test::ScratchDir dir;
   NoiseCalibration c;
@@ -95,11 +171,23 @@ TEST(NoiseCalibration, TheFileKeepsItAndBadValuesAreRefused) {
   ASSERT_TRUE(back.has_value());
   EXPECT_EQ(back->w, c.w);
   EXPECT_EQ(back->rate, c.rate);
-  for (const auto& [key, value, expect] : std::vector<std::tuple<std::string, std::string, std::string>>{
-           {"noise_calibration", "1 2 3", "not four finite numbers"}, {"noise_calibration", "1 2 3 nan", "not four finite numbers"},
-           {"noise_calibration", "1 2 3 4 5", "more than four"}, {"noise_support_us", "0", "not a positive integer"},
-           {"noise_window_us", "ten", "not a positive integer"}}) {
-    TensorFile f = GnnTransformer::load(dir.file("m.safetensors")).tensors();
+  EXPECT_TRUE(back->support.windows_us.empty());
+  NoiseCalibration counted = count_generator();
+  counted.table[3] = 1.0 / 3.0;
+  GnnTransformer::random(ModelSpec{}, 2).with_calibration(counted).save(dir.file("counted.safetensors"));
+  const auto counted_back = GnnTransformer::load(dir.file("counted.safetensors")).spec().calibration;
+  ASSERT_TRUE(counted_back.has_value());
+  EXPECT_EQ(counted_back->support, counted.support);
+  ASSERT_EQ(counted_back->table.size(), counted.table.size());
+  for (std::size_t i = 0; i < counted.table.size(); ++i) EXPECT_FLOAT_EQ(static_cast<float>(counted_back->table[i]), static_cast<float>(counted.table[i]));
+  for (const auto& [file, key, value, expect] : std::vector<std::tuple<std::string, std::string, std::string, std::string>>{
+           {"m", "noise_calibration", "1 2 3", "not four finite numbers"}, {"m", "noise_calibration", "1 2 3 nan", "not four finite numbers"},
+           {"m", "noise_calibration", "1 2 3 4 5", "more than four"}, {"m", "noise_support_us", "0", "not a positive integer"},
+           {"m", "noise_window_us", "ten", "not a positive integer"}, {"m", "support_table", "1 2", "without 'support_windows_us'"},
+           {"counted", "support_table", "1 2 3", "has 3 numbers where 2 windows of counts 0..8 need 36"},
+           {"counted", "support_windows_us", "2000 1000", "positive and ascending"},
+           {"counted", "support_windows_us", "2000 x", "not a number"}, {"counted", "support_radius", "0", "not a positive integer"}}) {
+    TensorFile f = GnnTransformer::load(dir.file(file + ".safetensors")).tensors();
     f.metadata[key] = value;
     write_safetensors(dir.file("bad.safetensors"), f);
     try {

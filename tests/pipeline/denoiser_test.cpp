@@ -84,7 +84,11 @@ TEST(Denoiser, IdenticalForEveryModeBatchThreadShardAndTile) {
 
 // A noise-calibrated model reads the stream's noise rate, measured before the chunk is split:
 // it must not change with the settings either, and must equal the rate the graph samples store.
-TEST(Denoiser, ANoiseCalibratedModelIsTheSameForEverySettingAndAsItsStoredSamples) {
+// Both forms of the calibration: the noise rate alone, and with support counts.
+class CalibratedDenoiser : public ::testing::TestWithParam<bool> {};
+
+TEST_P(CalibratedDenoiser, IsTheSameForEverySettingAndAsItsStoredSamples) {
+  const bool with_counts = GetParam();
   const Geometry g{48, 32};
   test::ScratchDir dir;
   EventChunk stream;
@@ -97,16 +101,26 @@ TEST(Denoiser, ANoiseCalibratedModelIsTheSameForEverySettingAndAsItsStoredSample
   NoiseCalibration calibration;
   calibration.w = {1.2, -0.6, -0.2, 0.4};
   calibration.rate = {300, 5000};  // this short dense stream's scale
+  if (with_counts) {
+    calibration.support = {2, {1000, 10000, 60000}};
+    calibration.table.resize(2 * 3 * 25);
+    for (std::size_t i = 0; i < calibration.table.size(); ++i) calibration.table[i] = 0.05 * static_cast<double>(i % 17) - 0.3;
+  }
   auto model = std::make_shared<const GnnTransformer>(GnnTransformer::random(spec, 8).with_calibration(calibration));
   GraphSamples samples;
   samples.T_us = spec.T_us;
   std::vector<std::uint64_t> every(stream.size());
   std::iota(every.begin(), every.end(), 0);
   auto reader = open_reader(dir.file("s.h5"));
-  append_graph_samples(*reader, every, Window{spec.L, spec.T_us, spec.N_max}, 0, 0.5, 1, samples, calibration.rate);
+  append_graph_samples(*reader, every, Window{spec.L, spec.T_us, spec.N_max}, 0, 0.5, 1, samples, calibration.rate, calibration.support);
+  ASSERT_EQ(samples.support_counts.size(), stream.size() * calibration.support.windows());
   const std::vector<float> stored = score_graph_samples(*model, samples);
   std::set<float> rates(samples.noise_rate.begin(), samples.noise_rate.end());
   ASSERT_GT(rates.size(), 20u) << "the rate should vary along the stream";
+  if (with_counts) {
+    std::set<std::uint8_t> counts(samples.support_counts.begin(), samples.support_counts.end());
+    ASSERT_GT(counts.size(), 5u) << "the counts should vary along the stream";
+  }
   for (const auto& [mode, batch, threads, shards] : {std::tuple{Mode::batch, std::size_t{256}, 2, 0}, std::tuple{Mode::batch, std::size_t{5}, 2, 3},
                                                      std::tuple{Mode::batch, std::size_t{1}, 1, 1}, std::tuple{Mode::sequential, std::size_t{1}, 1, 1}}) {
     DenoiserConfig c;
@@ -121,14 +135,20 @@ TEST(Denoiser, ANoiseCalibratedModelIsTheSameForEverySettingAndAsItsStoredSample
     for (std::size_t i = 0; i < stream.size(); ++i)
       ASSERT_EQ(decisions[i].score, stored[i]) << "batch " << batch << " threads " << threads << " shards " << shards << " event " << i;
   }
-  const auto uncalibrated = std::make_shared<const GnnTransformer>(model->with_calibration(std::nullopt));
-  DenoiserConfig c;
-  c.geometry = g;
-  const auto plain = run(uncalibrated, stream.events, c, 97);
-  std::size_t differ = 0;
-  for (std::size_t i = 0; i < stream.size(); ++i) differ += plain[i].score != stored[i];
-  EXPECT_GT(differ, stream.size() / 2) << "the calibration should change the scores";
-  // Samples without rates (an older file) or with rates measured otherwise are refused, by name.
+  // Each term changes the scores: the calibration against none, the counts against the rate alone.
+  NoiseCalibration rate_only = calibration;
+  rate_only.support = {};
+  rate_only.table.clear();
+  for (const auto& other : {model->with_calibration(std::nullopt), model->with_calibration(rate_only)}) {
+    if (!with_counts && other.spec().calibration) continue;
+    DenoiserConfig c;
+    c.geometry = g;
+    const auto scores = run(std::make_shared<const GnnTransformer>(other), stream.events, c, 97);
+    std::size_t differ = 0;
+    for (std::size_t i = 0; i < stream.size(); ++i) differ += scores[i].score != stored[i];
+    EXPECT_GT(differ, stream.size() / 2) << other.spec().name() << " should score otherwise";
+  }
+  // Samples without rates or counts (an older file) or measured otherwise are refused, by name.
   GraphSamples older = samples;
   older.noise_rate.clear();
   EXPECT_THROW(score_graph_samples(*model, older), std::invalid_argument);
@@ -140,7 +160,19 @@ TEST(Denoiser, ANoiseCalibratedModelIsTheSameForEverySettingAndAsItsStoredSample
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("support 1000 us"), std::string::npos) << e.what();
   }
+  if (with_counts) {
+    GraphSamples uncounted = samples;
+    uncounted.support_counts.clear();
+    uncounted.support_windows_us.clear();
+    EXPECT_THROW(score_graph_samples(*model, uncounted), std::invalid_argument);
+    GraphSamples wider = samples;
+    wider.support_radius = 3;
+    EXPECT_THROW(score_graph_samples(*model, wider), std::invalid_argument);
+  }
 }
+
+INSTANTIATE_TEST_SUITE_P(Denoiser, CalibratedDenoiser, ::testing::Bool(),
+                         [](const ::testing::TestParamInfo<bool>& info) { return info.param ? "RateAndSupportCounts" : "RateAlone"; });
 
 TEST(Denoiser, CallbackDeliversInInputOrderAndCountsInvalidEvents) {
   const Geometry g{20, 20};

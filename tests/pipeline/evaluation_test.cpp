@@ -77,7 +77,7 @@ TEST(Evaluation, BalancedScoresEqualClassesAfterTheWarmUpAndStreamScoresEverythi
   EXPECT_EQ(Evaluation(s, o).scored_count(), 200u);
   EXPECT_EQ(Evaluation(s, o).scored(), Evaluation(s, o).scored());  // the same seed, the same draw
   o.seed = 2;
-  EXPECT_NE(Evaluation(s, o).scored(), Evaluation(s, EvaluationOptions{Protocol::balanced, 50'000, 10'000, 100, 1, {}}).scored());
+  EXPECT_NE(Evaluation(s, o).scored(), Evaluation(s, EvaluationOptions{Protocol::balanced, 50'000, 10'000, 100, 1, {}, {}}).scored());
 
   o.protocol = Protocol::stream;
   const Evaluation stream(s, o);
@@ -199,6 +199,39 @@ TEST(Evaluation, ChosenEventsCombineAcrossStreamsAndTheBestSettingIsTheSweepsMos
   EXPECT_THROW(Evaluation(s, o), std::invalid_argument);  // past the end
 }
 
+// Tuned elsewhere: the best setting is the sweep's most accurate on the tuning events, reported
+// with its accuracy on the scored ones; tuned on the scored events themselves, it is the plain best.
+TEST(Evaluation, ABestSettingTunedOnOtherEventsIsScoredOnTheChosenOnes) {
+  const LabelledStream s = bar_in_noise();
+  EvaluationOptions o;
+  o.protocol = Protocol::chosen;
+  o.warmup_us = 0;
+  for (std::uint64_t i = 0; i < s.events.size(); ++i) (i % 5 == 0 ? o.chosen : o.tune_on).push_back(i);
+  const MethodResult r = Evaluation(s, o).filter("stcf", "stcf:k=3");
+  ASSERT_EQ(r.tune_sweep.size(), r.sweep.size());
+  ASSERT_GT(r.sweep.size(), 3u);
+  std::size_t tuned = 0;
+  for (std::size_t i = 0; i < r.tune_sweep.size(); ++i)
+    if (*measures(r.tune_sweep[i]).accuracy > *measures(r.tune_sweep[tuned]).accuracy) tuned = i;
+  const auto best = best_setting(r);
+  ASSERT_TRUE(best);
+  EXPECT_EQ(best->value, r.sweep_values[tuned]);
+  EXPECT_EQ(best->tune_accuracy, *measures(r.tune_sweep[tuned]).accuracy);
+  EXPECT_EQ(best->accuracy, *measures(r.sweep[tuned]).accuracy);
+  EXPECT_EQ(r.tune_sweep[0].total(), o.tune_on.size());
+  // combine() adds the tuning sweeps too.
+  EXPECT_EQ(combine({r, r}).tune_sweep[1].tp, 2 * r.tune_sweep[1].tp);
+  o.tune_on.clear();
+  const MethodResult plain = Evaluation(s, o).filter("stcf", "stcf:k=3");
+  EXPECT_TRUE(plain.tune_sweep.empty());
+  const auto plain_best = best_setting(plain);
+  ASSERT_TRUE(plain_best);
+  EXPECT_EQ(plain_best->accuracy, plain_best->tune_accuracy);
+  for (const Confusion& c : plain.sweep) EXPECT_LE(*measures(c).accuracy, plain_best->accuracy);
+  o.tune_on = {s.events.size()};
+  EXPECT_THROW(Evaluation(s, o), std::invalid_argument);  // past the end
+}
+
 TEST(FilterSweep, SweepsTheLastFiltersTimeParameterAroundItsValue) {
   const FilterSweep baf = filter_sweep("baf", kG);
   EXPECT_EQ(baf.key, "dt");
@@ -254,9 +287,9 @@ TEST(EvalCommand, PrintsBothTablesAndWritesTablesPlotsAndRenders) {
   EXPECT_NE(test::run_cli("eval " + dir.file("missing.h5")), 0);
 }
 
-// `model calibrate` fits a model to the noise rates of a graph-sample file; `eval --dataset`
-// decides the scene through the pipeline, which measures the rate itself, and must find what the
-// stored samples say.
+// `model calibrate` fits a model to the noise rates and support counts of a graph-sample file;
+// `eval --dataset` decides the scene through the pipeline, which measures both itself, and must
+// find what the stored samples say.
 TEST(ModelCalibrateCommand, WritesACalibratedModelThatThePipelineScoresAsItsSamples) {
   test::ScratchDir dir;
   write_bar_in_noise(dir.file("bar.h5"));
@@ -267,7 +300,14 @@ TEST(ModelCalibrateCommand, WritesACalibratedModelThatThePipelineScoresAsItsSamp
   EXPECT_NE(out.find("z = "), std::string::npos) << out;
   const GnnTransformer calibrated = GnnTransformer::load(dir.file("c.safetensors"));
   ASSERT_TRUE(calibrated.spec().calibration.has_value());
+  // The samples carry support counts (dataset build's default), so the fit has count terms.
+  EXPECT_EQ(calibrated.spec().calibration->support, SupportCountParams::standard());
+  EXPECT_EQ(calibrated.spec().calibration->table.size(), 2u * 9u * 25u);
   EXPECT_NE(calibrated.spec().extra_metadata.at("calibrated_with").find("model calibrate"), std::string::npos);
+  ASSERT_EQ(test::run_cli("model calibrate " + dir.file("m.safetensors") + " --data " + dir.file("d.h5") + " --rate-only --out " + dir.file("r.safetensors"), &out),
+            0)
+      << out;
+  EXPECT_TRUE(GnnTransformer::load(dir.file("r.safetensors")).spec().calibration->support.windows_us.empty());
   const GraphSamples samples = read_graph_samples(dir.file("d.h5"));
   const std::vector<float> p = score_graph_samples(calibrated, samples);
   Confusion stored;
@@ -286,6 +326,21 @@ TEST(ModelCalibrateCommand, WritesACalibratedModelThatThePipelineScoresAsItsSamp
   older.noise_rate.clear();
   write_graph_samples(dir.file("old.h5"), older);
   EXPECT_NE(test::run_cli("model calibrate " + dir.file("m.safetensors") + " --data " + dir.file("old.h5") + " --out " + dir.file("x.safetensors")), 0);
+}
+
+// `eval --dataset --tune-on train`: a filter's setting is picked on the train split and scored on
+// the test split; the report says so, and refuses to tune and score on the same split.
+TEST(EvalCommand, TunesFiltersOnTheTrainSplitWhenAsked) {
+  test::ScratchDir dir;
+  write_bar_in_noise(dir.file("bar.h5"));
+  std::string out;
+  ASSERT_EQ(test::run_cli("dataset build " + dir.file("d.h5") + " " + dir.file("bar.h5") + "@bar --per-class 300"), 0);
+  ASSERT_EQ(test::run_cli("eval --dataset " + dir.file("d.h5") + " --filters stcf,baf --tune-on train --out " + dir.file("t"), &out), 0) << out;
+  EXPECT_NE(out.find("best on the train split"), std::string::npos) << out;
+  EXPECT_NE(out.find("picked on the train split"), std::string::npos) << out;
+  ASSERT_EQ(test::run_cli("eval --dataset " + dir.file("d.h5") + " --filters stcf,baf --out " + dir.file("s"), &out), 0) << out;
+  EXPECT_NE(out.find("on these very events"), std::string::npos) << out;
+  EXPECT_NE(test::run_cli("eval --dataset " + dir.file("d.h5") + " --filters stcf --tune-on train --split all --out " + dir.file("x")), 0);
 }
 
 TEST(FilterCommand, UsesTheShippedModelByDefaultAndScoresLabelledInput) {

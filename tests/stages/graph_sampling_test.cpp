@@ -7,6 +7,7 @@
 #include "stages/graph_builder.hpp"
 #include "stages/graph_sampling.hpp"
 #include "stages/noise_rate.hpp"
+#include "stages/support_counts.hpp"
 #include "tests/stages/brute_force.hpp"
 #include "tests/support.hpp"
 
@@ -41,7 +42,8 @@ TEST(GraphSampling, GraphsEqualTheBruteForceVolumeAndTheFileRoundTrips) {
   samples.T_us = w.T_us;
   samples.N_max = w.N_max;
   auto reader = open_reader(dir.file("s.h5"));
-  append_graph_samples(*reader, chosen, w, 0, 0.8, 9, samples);
+  const SupportCountParams support{1, {300, 3000}};
+  append_graph_samples(*reader, chosen, w, 0, 0.8, 9, samples, NoiseRateParams{}, support);
   samples.scenes.push_back({dir.file("s.h5"), "test"});
   ASSERT_EQ(samples.size(), 400u);
   std::size_t train_real = 0, train_noise = 0;
@@ -79,6 +81,17 @@ TEST(GraphSampling, GraphsEqualTheBruteForceVolumeAndTheFileRoundTrips) {
   std::vector<float> rates(stream.size());
   NoiseRateEstimator(g, NoiseRateParams{}).estimate(stream.events, rates);
   for (std::size_t s = 0; s < samples.size(); ++s) ASSERT_EQ(samples.noise_rate[s], rates[samples.event_index[s]]) << "sample " << s;
+  // And its support counts, those over the whole stream at its event.
+  EXPECT_EQ(back.support_counts, samples.support_counts);
+  EXPECT_EQ(back.support_windows_us, support.windows_us);
+  EXPECT_EQ(back.support_radius, support.radius);
+  std::vector<std::uint8_t> counts(stream.size() * 2);
+  SupportCounter(g, support).count(stream.events, counts);
+  for (std::size_t s = 0; s < samples.size(); ++s)
+    for (std::size_t d = 0; d < 2; ++d) ASSERT_EQ(samples.support_counts[s * 2 + d], counts[samples.event_index[s] * 2 + d]) << "sample " << s;
+  GraphSamples more = samples;
+  auto again = open_reader(dir.file("s.h5"));
+  EXPECT_THROW(append_graph_samples(*again, chosen, w, 1, 0.8, 9, more, NoiseRateParams{}, SupportCountParams{2, {300, 3000}}), std::invalid_argument);
   ASSERT_EQ(back.scenes.size(), 1u);
   EXPECT_EQ(back.scenes[0].tag, "test");
   EXPECT_EQ(back.T_us, 3000);
