@@ -14,6 +14,3 @@ set_target_properties(evdenoise_stages PROPERTIES POSITION_INDEPENDENT_CODE ON)
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   set_source_files_properties(kogtl.cpp PROPERTIES COMPILE_OPTIONS "-Wno-maybe-uninitialized;-Wno-uninitialized;-Wno-array-bounds")
 endif()
-# The support counts' comparisons are loops the compiler vectorizes at -O3 only (GCC 12's -O2
-# leaves them scalar: 3x slower).
-set_source_files_properties(support_counts.cpp PROPERTIES COMPILE_OPTIONS -O3)

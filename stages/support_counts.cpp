@@ -21,7 +21,7 @@ SupportCounter::SupportCounter(const Geometry& geometry, const SupportCountParam
   for (std::size_t d = 0; d < window_count_; ++d) {
     if (params.windows_us[d] < 1 || (d > 0 && params.windows_us[d] <= params.windows_us[d - 1]))
       throw std::invalid_argument("support counts: the windows must be positive and ascending");
-    windows_[d] = static_cast<std::int32_t>(std::min(params.windows_us[d], kRebaseAfterUs));
+    windows_[static_cast<int>(d)] = static_cast<std::int32_t>(std::min(params.windows_us[d], kRebaseAfterUs));
   }
   stride_ = static_cast<std::size_t>(geometry.width + 2 * radius_);
   const std::size_t rows = static_cast<std::size_t>(geometry.height + 2 * radius_);
@@ -47,13 +47,13 @@ void SupportCounter::count(std::span<const Event> events, std::span<std::uint8_t
     const auto now = static_cast<std::int32_t>(e.t - base_us_);
     auto& grid = last_[e.p & 1];
     const std::size_t at = static_cast<std::size_t>(e.y + radius_) * stride_ + static_cast<std::size_t>(e.x + radius_);
-    // Each neighbour's age against every window at once: one vector of 16 windows (the unused
-    // ones 0, which no age is below), a loop without branches that the compiler turns into one
-    // vector compare and add per neighbour (this file is built with -O3).
-    std::array<std::int32_t, SupportCountParams::kMaxWindows> within{};
+    // Each neighbour's age against every window at once, as one vector of 16 lanes (the unused
+    // windows 0, which no age is below): a broadcast, a compare and a subtract per neighbour,
+    // where auto-vectorisation gathered across neighbours instead and was four times slower.
+    Lanes within{};
     for (const std::ptrdiff_t offset : offsets_) {
       const std::int32_t age = now - grid[static_cast<std::size_t>(static_cast<std::ptrdiff_t>(at) + offset)];
-      for (std::size_t d = 0; d < SupportCountParams::kMaxWindows; ++d) within[d] += age < windows_[d] ? 1 : 0;
+      within -= Lanes{} + age < windows_;  // true is -1 in a vector comparison
     }
     for (std::size_t d = 0; d < D; ++d) out[d] = static_cast<std::uint8_t>(within[d]);
     grid[at] = now;

@@ -30,7 +30,9 @@ class SupportCounter {
   Geometry geometry_;
   int radius_;
   std::size_t window_count_;
-  std::array<std::int32_t, SupportCountParams::kMaxWindows> windows_{};  // at most 2^30 us; unused ones 0
+  // One lane per window (GCC and Clang vector extensions; plain code where the target has no vectors).
+  using Lanes = std::int32_t __attribute__((vector_size(4 * SupportCountParams::kMaxWindows)));
+  Lanes windows_{};  // at most 2^30 us; unused ones 0
   // Last time per pixel and polarity, on a grid padded by the radius with "never" so that the
   // square reads a fixed list of offsets with no border branches.
   std::size_t stride_;
