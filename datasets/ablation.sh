@@ -61,14 +61,18 @@ for r in "${runs[@]}"; do
   train $r &
 done
 wait
-# Beyond the paper, with no training: the best row's network with the shipped model's noise
-# calibration (`evdenoise model calibrate --weigh-tags`), a row of its own.
-calibrated="$out/ablation/7q-2l-polarity-noise-calibrated.log"
-if ! grep -qs '^AUC' "$calibrated"; then
-  "$cli" model calibrate "$out/ablation/7q-2l-polarity.safetensors" --data "$out/benchmark.h5" --weigh-tags \
-    --out "${calibrated%.log}.safetensors" > "$calibrated"
-fi
-runs+=("benchmark 2 7 --polarity --noise-calibrated")
+# Beyond the paper, with no training: the best row's network with a noise calibration fitted as
+# the shipped model's is (`evdenoise model calibrate --weigh-tags`), on the stream's noise rate
+# alone (--rate-only) and with the events' support counts as well (the shipped form): two rows.
+for form in rate-only support-counts; do
+  calibrated="$out/ablation/7q-2l-polarity-noise-calibrated-$form.log"
+  if ! grep -qs '^AUC' "$calibrated"; then
+    extra=(); [ "$form" = rate-only ] && extra=(--rate-only)
+    "$cli" model calibrate "$out/ablation/7q-2l-polarity.safetensors" --data "$out/benchmark.h5" --weigh-tags "${extra[@]}" \
+      --out "${calibrated%.log}.safetensors" > "$calibrated"
+  fi
+  runs+=("benchmark 2 7 --polarity --noise-calibrated --$form")
+done
 # The paper's supplementary table (ED-KoGTL, another data set): train (test) accuracy per Case and subset.
 declare -A paper=(
   [0-3]="77.59 (72.28)" [0-4]="78.21 (73.19)" [0-6]="78.72 (72.05)" [0-7]="77.77 (76.09)"

@@ -2,9 +2,10 @@
 # Retrains the shipped model (data/models/default.safetensors) from nothing: the standard
 # benchmark set (datasets/benchmark-set.sh, about 3 min), then `evdenoise train` with the command
 # stored in the model's metadata (7Q, 2+2 layers, polarity; about 4 min on one thread), then its
-# noise calibration on the same train split (`evdenoise model calibrate --weigh-tags`, seconds),
-# then the comparison with every classical filter on the test split (`evdenoise eval --dataset`,
-# about 2 min).
+# noise calibration on the same train split, by the stream's noise rate and the events' support
+# counts that the benchmark set's samples carry (`evdenoise model calibrate --weigh-tags`, seconds),
+# then the comparison with every classical filter, tuned on the train split, on the test split
+# (datasets/compare-filters.sh, about 7 min).
 # Usage: datasets/train-default.sh [OUT_DIR (default out/datasets)]
 # Writes OUT_DIR/default-network.safetensors (the network alone), OUT_DIR/default.safetensors and
 # OUT_DIR/eval-default/; copy default.safetensors into data/models/ to ship it. Needs
@@ -18,4 +19,4 @@ if [ ! -f "$out/benchmark.h5" ]; then datasets/benchmark-set.sh "$out"; fi
   --patience 6 --dropout 0.1 --threads 1 --out "$out/default-network.safetensors" | tee "$out/default-train.log"
 "$cli" model calibrate "$out/default-network.safetensors" --data "$out/benchmark.h5" --weigh-tags \
   --out "$out/default.safetensors" | tee "$out/default-calibrate.log"
-"$cli" eval --dataset "$out/benchmark.h5" --model "$out/default.safetensors" --out "$out/eval-default" | tee "$out/eval-default.txt"
+datasets/compare-filters.sh "$out/default.safetensors" "$out/eval-default" train | tee "$out/eval-default.txt"

@@ -40,9 +40,9 @@ struct SupportCountParams {
   int radius = 0;                        // the square is (2 radius + 1)^2 pixels, 1..7
   std::vector<std::int64_t> windows_us;  // ascending, positive; at most kMaxWindows
   static constexpr std::size_t kMaxWindows = 16;
-  // The shipped model's: the whole 5x5 square of its graphs, from STCF's timescale (a few ms) to
-  // twice the graph's depth. Chosen on the benchmark set (the README says how).
-  static SupportCountParams standard() { return {2, {500, 1000, 2000, 4000, 8000, 16000, 32000, 50000, 100000}}; }
+  // The shipped model's: a 9x9 square, wider than its graphs' 5x5, from STCF's timescale (a few
+  // ms) to twice the graph's depth. Chosen on the benchmark set among radii 2-6 (the README says how).
+  static SupportCountParams standard() { return {4, {500, 1000, 2000, 4000, 8000, 16000, 32000, 50000, 100000}}; }
   int max_count() const { return (2 * radius + 1) * (2 * radius + 1) - 1; }
   std::size_t windows() const { return windows_us.size(); }
   bool operator==(const SupportCountParams&) const = default;

@@ -302,7 +302,7 @@ TEST(ModelCalibrateCommand, WritesACalibratedModelThatThePipelineScoresAsItsSamp
   ASSERT_TRUE(calibrated.spec().calibration.has_value());
   // The samples carry support counts (dataset build's default), so the fit has count terms.
   EXPECT_EQ(calibrated.spec().calibration->support, SupportCountParams::standard());
-  EXPECT_EQ(calibrated.spec().calibration->table.size(), 2u * 9u * 25u);
+  EXPECT_EQ(calibrated.spec().calibration->table.size(), 2u * 9u * 81u);
   EXPECT_NE(calibrated.spec().extra_metadata.at("calibrated_with").find("model calibrate"), std::string::npos);
   ASSERT_EQ(test::run_cli("model calibrate " + dir.file("m.safetensors") + " --data " + dir.file("d.h5") + " --rate-only --out " + dir.file("r.safetensors"), &out),
             0)
