@@ -1,7 +1,6 @@
 #include "stages/support_counts.hpp"
 
 #include <algorithm>
-#include <array>
 #include <limits>
 #include <stdexcept>
 

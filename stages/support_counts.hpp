@@ -8,7 +8,6 @@
 // it. Events outside the geometry get counts of 0 and change nothing.
 #pragma once
 
-#include <array>
 #include <span>
 #include <vector>
 
