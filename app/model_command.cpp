@@ -12,7 +12,33 @@
 namespace evd::app {
 namespace {
 
-int run_calibrate(const std::string& in, const std::string& data, const std::string& out, bool weigh_tags, bool rate_only) {
+std::string format_factor(double f) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%g", f);
+  return text;
+}
+
+// "TAG=FACTOR" arguments; the factor's value is checked where it is used.
+std::map<std::string, double> parse_tag_weights(const std::vector<std::string>& args) {
+  std::map<std::string, double> weights;
+  for (const std::string& arg : args) {
+    const std::size_t eq = arg.rfind('=');
+    std::size_t used = 0;
+    double factor = 0;
+    try {
+      if (eq != std::string::npos && eq > 0) factor = std::stod(arg.substr(eq + 1), &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (eq == std::string::npos || eq == 0 || used == 0 || used != arg.size() - eq - 1)
+      throw CLI::ValidationError("--tag-weight", "'" + arg + "' is not TAG=FACTOR (for example 0.15lux=1.25)");
+    if (!weights.emplace(arg.substr(0, eq), factor).second) throw CLI::ValidationError("--tag-weight", "tag '" + arg.substr(0, eq) + "' given twice");
+  }
+  return weights;
+}
+
+int run_calibrate(const std::string& in, const std::string& data, const std::string& out, bool weigh_tags, const std::map<std::string, double>& emphasis,
+                  bool rate_only) {
   const GnnTransformer network = GnnTransformer::load(in).with_calibration(std::nullopt);
   const GraphSamples samples = read_graph_samples(data);
   if (samples.noise_rate.empty()) throw CLI::ValidationError("--data", data + " has no noise rates (an older file: rebuild it with `evdenoise dataset build`)");
@@ -30,13 +56,20 @@ int run_calibrate(const std::string& in, const std::string& data, const std::str
       for (std::size_t d = 0; d < windows; ++d) train_counts.push_back(samples.support_counts[i * windows + d]);
     }
   const NoiseRateParams params{samples.noise_support_us, samples.noise_window_us};
-  const std::vector<double> weights = weigh_tags ? tag_balanced_weights(samples, 0) : std::vector<double>{};
+  std::vector<double> weights;
+  try {
+    if (weigh_tags) weights = tag_balanced_weights(samples, 0, emphasis);
+  } catch (const std::invalid_argument& e) {
+    throw CLI::ValidationError("--tag-weight", data + ": " + e.what());
+  }
+  std::string emphasis_args;
+  for (const auto& [tag, factor] : emphasis) emphasis_args += " --tag-weight " + tag + "=" + format_factor(factor);
   const NoiseCalibration fit = fit_noise_calibration({train_logit, train_rate, train_label, train_counts, weights}, params, support);
   GnnTransformer calibrated = network.with_calibration(fit);
   TensorFile file = calibrated.tensors();
   file.metadata["calibrated_on"] = data;
   file.metadata["calibrated_with"] =
-      "evdenoise model calibrate " + in + " --data " + data + (weigh_tags ? " --weigh-tags" : "") + (rate_only ? " --rate-only" : "") + " --out " + out;
+      "evdenoise model calibrate " + in + " --data " + data + (weigh_tags ? " --weigh-tags" : "") + emphasis_args + (rate_only ? " --rate-only" : "") + " --out " + out;
   write_safetensors(out, file);
   std::printf("calibrated %s on the %zu train samples of %s (noise rate: support %lld us, window %lld us)\n", in.c_str(), train_label.size(),
               data.c_str(), static_cast<long long>(params.support_us), static_cast<long long>(params.window_us));
@@ -70,6 +103,7 @@ Runner add_model_command(CLI::App& app) {
     std::uint64_t seed = 1;
     std::string out, in, data;
     bool weigh_tags = false, rate_only = false;
+    std::vector<std::string> emphasis;
   };
   auto a = std::make_shared<Args>();
   init->add_option("--quantities", a->spec.quantities, "EventConv quantities: 3, 4, 6 or 7")->check(CLI::IsMember({3, 4, 6, 7}))->capture_default_str();
@@ -84,10 +118,12 @@ Runner add_model_command(CLI::App& app) {
   calibrate->add_option("MODEL", a->in, "model .safetensors (a calibration it has is replaced)")->required();
   calibrate->add_option("--data", a->data, "graph samples with noise rates, from `evdenoise dataset build`")->required();
   calibrate->add_option("--out", a->out, "the calibrated model to write (.safetensors)")->required();
-  calibrate->add_flag("--weigh-tags", a->weigh_tags, "every scene tag (light level, noise rate) weighs the same in the fit, however many samples carry it");
+  auto* weigh_tags = calibrate->add_flag("--weigh-tags", a->weigh_tags, "every scene tag (light level, noise rate) weighs the same in the fit, however many samples carry it");
+  calibrate->add_option("--tag-weight", a->emphasis, "TAG=FACTOR: with --weigh-tags, the samples of this tag weigh FACTOR times another tag's in the fit (repeatable)")
+      ->needs(weigh_tags);
   calibrate->add_flag("--rate-only", a->rate_only, "fit the noise rate's terms alone, without the samples' support counts");
   return [a, init, calibrate]() {
-    if (calibrate->parsed()) return run_calibrate(a->in, a->data, a->out, a->weigh_tags, a->rate_only);
+    if (calibrate->parsed()) return run_calibrate(a->in, a->data, a->out, a->weigh_tags, parse_tag_weights(a->emphasis), a->rate_only);
     if (init->parsed()) {
       const GnnTransformer m = GnnTransformer::random(a->spec, a->seed);
       m.save(a->out);

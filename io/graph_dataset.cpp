@@ -2,8 +2,11 @@
 
 #include <hdf5.h>
 
-#include <nlohmann/json.hpp>
+#include <cmath>
+#include <cstdio>
 #include <map>
+#include <nlohmann/json.hpp>
+#include <stdexcept>
 #include <utility>
 
 #include "io/error.hpp"
@@ -68,7 +71,7 @@ std::int64_t read_int_attribute(const std::string& path, hid_t group, const char
 
 }  // namespace
 
-std::vector<double> tag_balanced_weights(const GraphSamples& samples, int split) {
+std::vector<double> tag_balanced_weights(const GraphSamples& samples, int split, const std::map<std::string, double>& emphasis) {
   std::map<std::string, double> per_tag;
   std::vector<const std::string*> tags;
   for (std::size_t i = 0; i < samples.size(); ++i)
@@ -76,9 +79,26 @@ std::vector<double> tag_balanced_weights(const GraphSamples& samples, int split)
       tags.push_back(&samples.scenes.at(samples.scene[i]).tag);
       per_tag[*tags.back()] += 1;
     }
+  std::map<std::string, double> factor;
+  double factors = 0;
+  for (const auto& [tag, count] : per_tag) factors += factor[tag] = 1;
+  for (const auto& [tag, f] : emphasis) {
+    if (!per_tag.contains(tag)) {
+      std::string known;
+      for (const auto& [t, count] : per_tag) known += (known.empty() ? "" : ", ") + t;
+      throw std::invalid_argument("no sample of the split is tagged '" + tag + "' (its tags: " + known + ")");
+    }
+    if (!(f > 0) || !std::isfinite(f)) {
+      char value[32];
+      std::snprintf(value, sizeof value, "%g", f);
+      throw std::invalid_argument("the weight of tag '" + tag + "' must be positive and finite, not " + value);
+    }
+    factors += f - factor[tag];
+    factor[tag] = f;
+  }
   std::vector<double> w(tags.size());
-  const double share = static_cast<double>(tags.size()) / static_cast<double>(per_tag.size());
-  for (std::size_t i = 0; i < tags.size(); ++i) w[i] = share / per_tag.at(*tags[i]);
+  const double total = static_cast<double>(tags.size());
+  for (std::size_t i = 0; i < tags.size(); ++i) w[i] = total * factor.at(*tags[i]) / (factors * per_tag.at(*tags[i]));
   return w;
 }
 

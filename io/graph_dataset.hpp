@@ -21,6 +21,7 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -50,8 +51,10 @@ struct GraphSamples {
 
 // One weight per sample of split `split` (0 train, 1 test), in sample order, such that every scene
 // tag has the same total and the mean is 1: each light level or noise rate counts the same,
-// however many scenes and samples carry it.
-std::vector<double> tag_balanced_weights(const GraphSamples& samples, int split);
+// however many scenes and samples carry it. A tag that `emphasis` names has its factor times the
+// others' total instead (the mean stays 1). Throws std::invalid_argument for an emphasised tag that
+// no sample of the split carries or a factor that is not positive and finite.
+std::vector<double> tag_balanced_weights(const GraphSamples& samples, int split, const std::map<std::string, double>& emphasis = {});
 
 // Both throw FormatError naming the file and the dataset or attribute that is wrong.
 void write_graph_samples(const std::string& path, const GraphSamples& samples);

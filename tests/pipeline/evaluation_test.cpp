@@ -308,6 +308,15 @@ TEST(ModelCalibrateCommand, WritesACalibratedModelThatThePipelineScoresAsItsSamp
             0)
       << out;
   EXPECT_TRUE(GnnTransformer::load(dir.file("r.safetensors")).spec().calibration->support.windows_us.empty());
+  // A tag's emphasis is recorded with the command; a tag the samples lack, a malformed or a
+  // non-positive factor, or one without --weigh-tags is refused.
+  const std::string calibrate = "model calibrate " + dir.file("m.safetensors") + " --data " + dir.file("d.h5") + " --out " + dir.file("e.safetensors");
+  ASSERT_EQ(test::run_cli(calibrate + " --weigh-tags --tag-weight bar=2", &out), 0) << out;
+  EXPECT_NE(GnnTransformer::load(dir.file("e.safetensors")).spec().extra_metadata.at("calibrated_with").find("--weigh-tags --tag-weight bar=2 "),
+            std::string::npos);
+  for (const char* bad : {"1lux=2", "bar", "bar=", "=2", "bar=2x", "bar=0", "bar=-1"})
+    EXPECT_NE(test::run_cli(calibrate + " --weigh-tags --tag-weight " + bad), 0) << bad;
+  EXPECT_NE(test::run_cli(calibrate + " --tag-weight bar=2"), 0);
   const GraphSamples samples = read_graph_samples(dir.file("d.h5"));
   const std::vector<float> p = score_graph_samples(calibrated, samples);
   Confusion stored;

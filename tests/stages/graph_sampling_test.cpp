@@ -1,7 +1,11 @@
 // Dataset building: balanced choice by seed, each sample's graph equal to the brute-force local
 // volume over the whole stream, its noise rate the stream's there, an 80/20 split per class, and
-// the graph-sample file read back exactly; a file that is not one is refused with its name.
+// the graph-sample file read back exactly; a file that is not one is refused with its name; tag
+// weights give every tag the same total, or an emphasised one its factor times that.
 #include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
 
 #include "io/graph_dataset.hpp"
 #include "stages/graph_builder.hpp"
@@ -101,6 +105,33 @@ TEST(GraphSampling, GraphsEqualTheBruteForceVolumeAndTheFileRoundTrips) {
   } catch (const FormatError& e) {
     EXPECT_NE(std::string(e.what()).find("s.h5"), std::string::npos);
   }
+}
+
+TEST(GraphSampling, TagWeightsBalanceTagsAndScaleAnEmphasisedOne) {
+  GraphSamples s;
+  s.scenes = {{"a1.h5", "5lux"}, {"a2.h5", "5lux"}, {"b.h5", "shot10hz"}};
+  // train: three samples of 5lux (two scenes), one of shot10hz; test: one more of each tag
+  s.scene = {0, 1, 2, 1, 0, 2};
+  s.split = {0, 0, 0, 0, 1, 1};
+  s.nodes.assign(6, 1);
+  EXPECT_EQ(tag_balanced_weights(s, 0), (std::vector<double>{2. / 3, 2. / 3, 2, 2. / 3}));
+  EXPECT_EQ(tag_balanced_weights(s, 1), (std::vector<double>{1, 1}));
+  // shot10hz at three times 5lux's total: totals 1 and 3 of a sum of 4 (the mean stays 1)
+  const std::vector<double> w = tag_balanced_weights(s, 0, {{"shot10hz", 3}});
+  ASSERT_EQ(w.size(), 4u);
+  EXPECT_DOUBLE_EQ(w[0] + w[1] + w[3], 1);
+  EXPECT_DOUBLE_EQ(w[2], 3);
+  EXPECT_DOUBLE_EQ(w[0], w[1]);
+  EXPECT_EQ(tag_balanced_weights(s, 0, {{"shot10hz", 1}}), tag_balanced_weights(s, 0));
+  try {
+    tag_balanced_weights(s, 0, {{"1lux", 2}});
+    FAIL() << "no error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("'1lux'"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("5lux, shot10hz"), std::string::npos) << e.what();
+  }
+  for (const double bad : {0.0, -1.0, std::nan(""), std::numeric_limits<double>::infinity()})
+    EXPECT_THROW(tag_balanced_weights(s, 0, {{"5lux", bad}}), std::invalid_argument) << bad;
 }
 
 }  // namespace
