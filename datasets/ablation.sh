@@ -63,11 +63,15 @@ done
 wait
 # Beyond the paper, with no training: the best row's network with a noise calibration fitted as
 # the shipped model's is (`evdenoise model calibrate --weigh-tags`), on the stream's noise rate
-# alone (--rate-only) and with the events' support counts as well (the shipped form): two rows.
-for form in rate-only support-counts; do
+# alone (--rate-only), with the events' support counts as well, and with those and the dimmest
+# light level's samples weighing 1.25 times another tag's (the shipped form; datasets/tag-weight-sweep.sh
+# says how 1.25 was chosen on the train split): three rows.
+for form in rate-only support-counts support-counts-0.15lux-x1.25; do
   calibrated="$out/ablation/7q-2l-polarity-noise-calibrated-$form.log"
   if ! grep -qs '^AUC' "$calibrated"; then
-    extra=(); [ "$form" = rate-only ] && extra=(--rate-only)
+    extra=()
+    [ "$form" = rate-only ] && extra=(--rate-only)
+    [ "$form" = support-counts-0.15lux-x1.25 ] && extra=(--tag-weight 0.15lux=1.25)
     "$cli" model calibrate "$out/ablation/7q-2l-polarity.safetensors" --data "$out/benchmark.h5" --weigh-tags "${extra[@]}" \
       --out "${calibrated%.log}.safetensors" > "$calibrated"
   fi
