@@ -2,6 +2,10 @@
 // trained one exists; `evdenoise model info`: what a model file holds; `evdenoise model
 // calibrate`: a model's noise calibration (model/noise_calibration.hpp) fitted on graph samples.
 #include <cstdio>
+#include <map>
+#include <stdexcept>
+#include <string>
+#include <vector>
 
 #include "app/commands.hpp"
 #include "app/sample_report.hpp"
@@ -11,12 +15,6 @@
 
 namespace evd::app {
 namespace {
-
-std::string format_factor(double f) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%g", f);
-  return text;
-}
 
 // "TAG=FACTOR" arguments; the factor's value is checked where it is used.
 std::map<std::string, double> parse_tag_weights(const std::vector<std::string>& args) {
@@ -37,8 +35,9 @@ std::map<std::string, double> parse_tag_weights(const std::vector<std::string>& 
   return weights;
 }
 
-int run_calibrate(const std::string& in, const std::string& data, const std::string& out, bool weigh_tags, const std::map<std::string, double>& emphasis,
+int run_calibrate(const std::string& in, const std::string& data, const std::string& out, bool weigh_tags, const std::vector<std::string>& tag_weights,
                   bool rate_only) {
+  const std::map<std::string, double> emphasis = parse_tag_weights(tag_weights);
   const GnnTransformer network = GnnTransformer::load(in).with_calibration(std::nullopt);
   const GraphSamples samples = read_graph_samples(data);
   if (samples.noise_rate.empty()) throw CLI::ValidationError("--data", data + " has no noise rates (an older file: rebuild it with `evdenoise dataset build`)");
@@ -62,8 +61,8 @@ int run_calibrate(const std::string& in, const std::string& data, const std::str
   } catch (const std::invalid_argument& e) {
     throw CLI::ValidationError("--tag-weight", data + ": " + e.what());
   }
-  std::string emphasis_args;
-  for (const auto& [tag, factor] : emphasis) emphasis_args += " --tag-weight " + tag + "=" + format_factor(factor);
+  std::string emphasis_args;  // as given, so that the recorded command reruns exactly
+  for (const std::string& arg : tag_weights) emphasis_args += " --tag-weight " + arg;
   const NoiseCalibration fit = fit_noise_calibration({train_logit, train_rate, train_label, train_counts, weights}, params, support);
   GnnTransformer calibrated = network.with_calibration(fit);
   TensorFile file = calibrated.tensors();
@@ -123,7 +122,7 @@ Runner add_model_command(CLI::App& app) {
       ->needs(weigh_tags);
   calibrate->add_flag("--rate-only", a->rate_only, "fit the noise rate's terms alone, without the samples' support counts");
   return [a, init, calibrate]() {
-    if (calibrate->parsed()) return run_calibrate(a->in, a->data, a->out, a->weigh_tags, parse_tag_weights(a->emphasis), a->rate_only);
+    if (calibrate->parsed()) return run_calibrate(a->in, a->data, a->out, a->weigh_tags, a->emphasis, a->rate_only);
     if (init->parsed()) {
       const GnnTransformer m = GnnTransformer::random(a->spec, a->seed);
       m.save(a->out);
