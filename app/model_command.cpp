@@ -119,6 +119,7 @@ Runner add_model_command(CLI::App& app) {
   calibrate->add_option("--out", a->out, "the calibrated model to write (.safetensors)")->required();
   auto* weigh_tags = calibrate->add_flag("--weigh-tags", a->weigh_tags, "every scene tag (light level, noise rate) weighs the same in the fit, however many samples carry it");
   calibrate->add_option("--tag-weight", a->emphasis, "TAG=FACTOR: with --weigh-tags, the samples of this tag weigh FACTOR times another tag's in the fit (repeatable)")
+      ->allow_extra_args(false)
       ->needs(weigh_tags);
   calibrate->add_flag("--rate-only", a->rate_only, "fit the noise rate's terms alone, without the samples' support counts");
   return [a, init, calibrate]() {

@@ -314,6 +314,10 @@ TEST(ModelCalibrateCommand, WritesACalibratedModelThatThePipelineScoresAsItsSamp
   ASSERT_EQ(test::run_cli(calibrate + " --weigh-tags --tag-weight bar=2", &out), 0) << out;
   EXPECT_NE(GnnTransformer::load(dir.file("e.safetensors")).spec().extra_metadata.at("calibrated_with").find("--weigh-tags --tag-weight bar=2 "),
             std::string::npos);
+  // One value per --tag-weight: the model after it is not taken for a second one.
+  EXPECT_EQ(test::run_cli("model calibrate --weigh-tags --tag-weight bar=2 " + dir.file("m.safetensors") + " --data " + dir.file("d.h5") + " --out " +
+                          dir.file("e.safetensors")),
+            0);
   for (const char* bad : {"1lux=2", "bar", "bar=", "=2", "bar=2x", "bar=0", "bar=-1"})
     EXPECT_NE(test::run_cli(calibrate + " --weigh-tags --tag-weight " + bad), 0) << bad;
   EXPECT_NE(test::run_cli(calibrate + " --tag-weight bar=2"), 0);
