@@ -101,4 +101,13 @@ int run_cli(const std::string& args, std::string* output) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
+GraphSamples two_tag_samples() {
+  GraphSamples s;
+  s.scenes = {{"a1.h5", "5lux"}, {"a2.h5", "5lux"}, {"b.h5", "shot10hz"}};
+  s.scene = {0, 1, 2, 1, 0, 2};
+  s.split = {0, 0, 0, 0, 1, 1};
+  s.nodes.assign(6, 1);
+  return s;
+}
+
 }  // namespace evd::test

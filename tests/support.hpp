@@ -1,4 +1,4 @@
-// Test helpers: where the shared recordings are, scratch files, and random streams.
+// Test helpers: where the shared recordings are, scratch files, random streams, tagged samples.
 #pragma once
 
 #include <gtest/gtest.h>
@@ -8,6 +8,7 @@
 #include <string>
 
 #include "io/event.hpp"
+#include "io/graph_dataset.hpp"
 #include "io/writer.hpp"
 
 namespace evd::test {
@@ -27,6 +28,10 @@ class ScratchDir {
  private:
   std::filesystem::path path_;
 };
+
+// Six one-node samples for weighting tests: train holds three of 5lux (from two scenes) and one of
+// shot10hz, test one more of each tag.
+GraphSamples two_tag_samples();
 
 // `n` events in time order covering the whole geometry, corners and last row/column included,
 // starting at `t0` µs, with labels when asked.

@@ -144,12 +144,7 @@ TEST(Trainer, LearnsExportsALoadableModelAndRepeatsItselfForTheSameSeed) {
 }
 
 TEST(Trainer, TagWeightsGiveEveryTagTheSameTotal) {
-  GraphSamples s;
-  s.scenes = {{"a1.h5", "5lux"}, {"a2.h5", "5lux"}, {"b.h5", "shot10hz"}};
-  // train: three samples of 5lux (two scenes), one of shot10hz; test: one more of each tag
-  s.scene = {0, 1, 2, 1, 0, 2};
-  s.split = {0, 0, 0, 0, 1, 1};
-  s.nodes.assign(6, 1);
+  const GraphSamples s = test::two_tag_samples();
   const torch::Tensor w = tag_weights(s, 0);
   ASSERT_EQ(w.size(0), 4);
   EXPECT_FLOAT_EQ(w[0].item<float>(), 2.f / 3.f);

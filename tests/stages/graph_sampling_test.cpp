@@ -108,12 +108,7 @@ TEST(GraphSampling, GraphsEqualTheBruteForceVolumeAndTheFileRoundTrips) {
 }
 
 TEST(GraphSampling, TagWeightsBalanceTagsAndScaleAnEmphasisedOne) {
-  GraphSamples s;
-  s.scenes = {{"a1.h5", "5lux"}, {"a2.h5", "5lux"}, {"b.h5", "shot10hz"}};
-  // train: three samples of 5lux (two scenes), one of shot10hz; test: one more of each tag
-  s.scene = {0, 1, 2, 1, 0, 2};
-  s.split = {0, 0, 0, 0, 1, 1};
-  s.nodes.assign(6, 1);
+  const GraphSamples s = test::two_tag_samples();
   EXPECT_EQ(tag_balanced_weights(s, 0), (std::vector<double>{2. / 3, 2. / 3, 2, 2. / 3}));
   EXPECT_EQ(tag_balanced_weights(s, 1), (std::vector<double>{1, 1}));
   // shot10hz at three times 5lux's total: totals 1 and 3 of a sum of 4 (the mean stays 1)
