@@ -97,8 +97,10 @@ std::vector<double> tag_balanced_weights(const GraphSamples& samples, int split,
     factor[tag] = f;
   }
   std::vector<double> w(tags.size());
-  const double total = static_cast<double>(tags.size());
-  for (std::size_t i = 0; i < tags.size(); ++i) w[i] = total * factor.at(*tags[i]) / (factors * per_tag.at(*tags[i]));
+  // In this order, without emphasis, the weights are bit for bit those the shipped network's
+  // sibling rows of the ablation were trained with.
+  const double share = static_cast<double>(tags.size()) / factors;
+  for (std::size_t i = 0; i < tags.size(); ++i) w[i] = share * factor.at(*tags[i]) / per_tag.at(*tags[i]);
   return w;
 }
 
