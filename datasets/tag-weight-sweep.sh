@@ -7,7 +7,8 @@
 # ahead in every tag. The test split plays no part. Seconds per factor.
 # Usage: datasets/tag-weight-sweep.sh NETWORK REPORT [TAG (default 0.15lux)] [OUT_DIR (default out/datasets/tag-weight)]
 #   NETWORK: the network alone (out/datasets/default-network.safetensors);
-#   REPORT:  the output of `datasets/compare-filters.sh MODEL OUT train` (out/datasets/eval-default.txt).
+#   REPORT:  the output of `datasets/compare-filters.sh MODEL OUT train` (out/datasets/eval-default.txt);
+#   the graph samples are OUT_DIR's parent's benchmark.h5, as for compare-filters.sh.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 network=$1
@@ -26,7 +27,7 @@ for factor in 1 1.25 1.5 2; do
   build/app/evdenoise model calibrate "$network" --data "$data" --weigh-tags --tag-weight "$tag=$factor" \
     --out "$out/calibrated-$factor.safetensors" > "$log"
   # The calibrated model's train split: the first table after "after, calibrated".
-  verdict=$(awk -v factor="$factor" '
+  verdict=$(awk '
     FNR == NR {filter[$1] = $2; next}
     /^after, calibrated/ {after = 1}
     after && /^train split/ {train = 1; next}

@@ -97,8 +97,8 @@ std::vector<double> tag_balanced_weights(const GraphSamples& samples, int split,
     factor[tag] = f;
   }
   std::vector<double> w(tags.size());
-  // In this order, without emphasis, the weights are bit for bit those the shipped network's
-  // sibling rows of the ablation were trained with.
+  // share * 1 / count: without emphasis, the arithmetic of before bit for bit, so that trainings
+  // and calibrations with --weigh-tags repeat exactly.
   const double share = static_cast<double>(tags.size()) / factors;
   for (std::size_t i = 0; i < tags.size(); ++i) w[i] = share * factor.at(*tags[i]) / per_tag.at(*tags[i]);
   return w;
