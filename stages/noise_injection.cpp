@@ -19,7 +19,8 @@ constexpr double kNever = std::numeric_limits<double>::infinity();
 
 }  // namespace
 
-NoiseInjector::NoiseInjector(const Geometry& geometry, const NoiseSpec& spec) : geometry_(geometry), spec_(spec), rng_(spec.seed) {
+NoiseInjector::NoiseInjector(const Geometry& geometry, const NoiseSpec& spec, RecordedNoise recorded)
+    : geometry_(geometry), spec_(spec), rng_(spec.seed), recorded_(std::move(recorded)) {
   require(geometry.known(), "the sensor geometry is unknown");
   const auto rate_ok = [](double r) { return std::isfinite(r) && r >= 0; };
   require(rate_ok(spec.shot_rate_hz), "shot rate must be a finite rate >= 0 Hz, not " + std::to_string(spec.shot_rate_hz));
@@ -27,6 +28,8 @@ NoiseInjector::NoiseInjector(const Geometry& geometry, const NoiseSpec& spec) : 
   require(rate_ok(spec.hot_rate_hz), "hot-pixel rate must be a finite rate >= 0 Hz, not " + std::to_string(spec.hot_rate_hz));
   require(rate_ok(spec.rate_spread_decades), "rate spread must be >= 0 decades, not " + std::to_string(spec.rate_spread_decades));
   require(rate_ok(spec.leak_jitter), "leak jitter must be >= 0, not " + std::to_string(spec.leak_jitter));
+  require(rate_ok(spec.hot_rate_max_hz) && (spec.hot_rate_max_hz == 0 || spec.hot_rate_max_hz >= spec.hot_rate_hz),
+          "the highest hot-pixel rate must be 0 (all at the hot rate) or at least the hot rate, not " + std::to_string(spec.hot_rate_max_hz));
   const std::size_t pixels = static_cast<std::size_t>(geometry.width) * static_cast<std::size_t>(geometry.height);
   require(spec.hot_pixels >= 0 && static_cast<std::size_t>(spec.hot_pixels) <= pixels,
           std::to_string(spec.hot_pixels) + " hot pixels on a sensor of " + std::to_string(pixels));
@@ -48,6 +51,43 @@ NoiseInjector::NoiseInjector(const Geometry& geometry, const NoiseSpec& spec) : 
     std::swap(all[static_cast<std::size_t>(i)], all[pick(rng_)]);
   }
   hot_.assign(all.begin(), all.begin() + spec.hot_pixels);
+  hot_total_hz_ = spec.hot_rate_hz * static_cast<double>(hot_.size());
+  // Draws beyond the plain spec come after all of its own, so that a plain spec's noise is the
+  // same as before these options existed.
+  if (spec.hot_rate_max_hz > spec.hot_rate_hz && !hot_.empty()) {
+    std::uniform_real_distribution<double> log_rate(std::log(spec.hot_rate_hz), std::log(spec.hot_rate_max_hz));
+    for (std::size_t i = 0; i < hot_.size(); ++i) hot_rate_.push_back(std::exp(log_rate(rng_)));
+    hot_total_hz_ = std::accumulate(hot_rate_.begin(), hot_rate_.end(), 0.0);
+    hot_pick_ = std::discrete_distribution<std::size_t>(hot_rate_.begin(), hot_rate_.end());
+  }
+  if (spec.hot_fixed_polarity)
+    for (std::size_t i = 0; i < hot_.size(); ++i) hot_polarity_.push_back(static_cast<std::int8_t>(std::bernoulli_distribution(0.5)(rng_)));
+
+  if (recorded_.events.empty() && !recorded_.geometry.known()) return;
+  const Geometry& g = recorded_.geometry;
+  require(g.known(), "recorded noise needs its sensor geometry");
+  require(!recorded_.events.empty(), "the recorded noise holds no events");
+  require(recorded_.keep > 0 && recorded_.keep <= 1, "the kept fraction of the recorded noise must be in (0, 1], not " + std::to_string(recorded_.keep));
+  for (std::size_t i = 0; i < recorded_.events.size(); ++i) {
+    const Event& e = recorded_.events[i];
+    require(g.contains(e.x, e.y), "recorded noise event " + std::to_string(i) + " at (" + std::to_string(e.x) + ", " + std::to_string(e.y) +
+                                      ") is outside its " + g.to_string() + " sensor");
+    require(i == 0 || e.t >= recorded_.events[i - 1].t, "recorded noise event " + std::to_string(i) + " steps back in time");
+  }
+  recorded_span_us_ = static_cast<double>(recorded_.events.back().t - recorded_.events.front().t) + 1.0;
+  std::uniform_real_distribution<double> shift(0.0, recorded_span_us_);
+  for (int dy = 0; dy < geometry.height; dy += g.height)
+    for (int dx = 0; dx < geometry.width; dx += g.width) {
+      // A tile whose events all fall outside the sensor (a crop) would be skipped for ever.
+      const bool lands = std::any_of(recorded_.events.begin(), recorded_.events.end(), [&](const Event& e) { return geometry.contains(e.x + dx, e.y + dy); });
+      const double s = shift(rng_);
+      if (lands) tiles_.push_back({dx, dy, s});
+    }
+}
+
+double NoiseInjector::cursor_time(const Cursor& c) const {
+  const double rel = static_cast<double>(recorded_.events[c.event].t - recorded_.events.front().t);
+  return origin_us_ + static_cast<double>(c.loop) * recorded_span_us_ + rel - tiles_[c.tile].shift_us;
 }
 
 double NoiseInjector::next_leak_period_us() {
@@ -60,44 +100,72 @@ void NoiseInjector::start(std::int64_t t0) {
   started_ = true;
   const auto origin = static_cast<double>(t0);
   next_shot_ = shot_total_hz_ > 0 ? origin + next_gap_us(shot_total_hz_) : kNever;
-  const double hot_total = spec_.hot_rate_hz * static_cast<double>(hot_.size());
-  next_hot_ = hot_total > 0 ? origin + next_gap_us(hot_total) : kNever;
+  next_hot_ = hot_total_hz_ > 0 ? origin + next_gap_us(hot_total_hz_) : kNever;
   if (spec_.leak_rate_hz > 0) {
     std::uniform_real_distribution<double> phase(0.0, 1e6 / spec_.leak_rate_hz);
     std::vector<Pending> first(shot_rate_.size());
     for (std::uint32_t p = 0; p < first.size(); ++p) first[p] = {origin + phase(rng_), p};
     leaks_ = decltype(leaks_)(std::greater<>{}, std::move(first));
   }
+  origin_us_ = origin;
+  for (std::size_t k = 0; k < tiles_.size(); ++k) {
+    const auto& ev = recorded_.events;
+    const auto start = std::lower_bound(ev.begin(), ev.end(), tiles_[k].shift_us,
+                                        [&](const Event& e, double s) { return static_cast<double>(e.t - ev.front().t) < s; });
+    Cursor c{0, k, static_cast<std::size_t>(start - ev.begin()), 0};
+    if (c.event == ev.size()) c.event = 0, c.loop = 1;
+    c.t_us = cursor_time(c);
+    cursors_.push(c);
+  }
 }
 
 bool NoiseInjector::next_before(double until, Event& e) {
-  const double leak_t = leaks_.empty() ? kNever : leaks_.top().t_us;
-  const double t = std::min({next_shot_, next_hot_, leak_t});
-  if (!(t < until)) return false;
-  std::uint32_t pixel;
-  if (t == next_shot_) {
-    pixel = shot_pixel_(rng_);
-    e.p = static_cast<std::uint8_t>(std::bernoulli_distribution(0.5)(rng_));
-    ++(e.p ? counts_.shot_on : counts_.shot_off);
-    next_shot_ += next_gap_us(shot_total_hz_);
-  } else if (t == next_hot_) {
-    pixel = hot_[std::uniform_int_distribution<std::size_t>(0, hot_.size() - 1)(rng_)];
-    e.p = static_cast<std::uint8_t>(std::bernoulli_distribution(0.5)(rng_));
-    ++counts_.hot;
-    next_hot_ += next_gap_us(spec_.hot_rate_hz * static_cast<double>(hot_.size()));
-  } else {
-    Pending leak = leaks_.top();
-    leaks_.pop();
-    pixel = leak.pixel;
-    e.p = 1;  // leak events are ON: the photoreceptor's junction leakage raises the signal
-    ++counts_.leak;
-    leak.t_us += next_leak_period_us();
-    leaks_.push(leak);
+  for (;;) {
+    const double leak_t = leaks_.empty() ? kNever : leaks_.top().t_us;
+    const double recorded_t = cursors_.empty() ? kNever : cursors_.top().t_us;
+    const double t = std::min({next_shot_, next_hot_, leak_t, recorded_t});
+    if (!(t < until)) return false;
+    std::uint32_t pixel;
+    if (t == next_shot_) {
+      pixel = shot_pixel_(rng_);
+      e.p = static_cast<std::uint8_t>(std::bernoulli_distribution(0.5)(rng_));
+      ++(e.p ? counts_.shot_on : counts_.shot_off);
+      next_shot_ += next_gap_us(shot_total_hz_);
+    } else if (t == next_hot_) {
+      const std::size_t i = hot_rate_.empty() ? std::uniform_int_distribution<std::size_t>(0, hot_.size() - 1)(rng_) : hot_pick_(rng_);
+      pixel = hot_[i];
+      e.p = hot_polarity_.empty() ? static_cast<std::uint8_t>(std::bernoulli_distribution(0.5)(rng_)) : static_cast<std::uint8_t>(hot_polarity_[i]);
+      ++counts_.hot;
+      next_hot_ += next_gap_us(hot_total_hz_);
+    } else if (t == leak_t) {
+      Pending leak = leaks_.top();
+      leaks_.pop();
+      pixel = leak.pixel;
+      e.p = 1;  // leak events are ON: the photoreceptor's junction leakage raises the signal
+      ++counts_.leak;
+      leak.t_us += next_leak_period_us();
+      leaks_.push(leak);
+    } else {
+      Cursor c = cursors_.top();
+      cursors_.pop();
+      const Event& r = recorded_.events[c.event];
+      const Tile& tile = tiles_[c.tile];
+      const int x = r.x + tile.dx, y = r.y + tile.dy;
+      const std::uint8_t p = r.p;
+      if (++c.event == recorded_.events.size()) c.event = 0, ++c.loop;
+      c.t_us = cursor_time(c);
+      cursors_.push(c);
+      if (!geometry_.contains(x, y)) continue;  // cropped
+      if (recorded_.keep < 1 && !std::bernoulli_distribution(recorded_.keep)(rng_)) continue;
+      pixel = static_cast<std::uint32_t>(y) * static_cast<std::uint32_t>(geometry_.width) + static_cast<std::uint32_t>(x);
+      e.p = p;
+      ++counts_.transplanted;
+    }
+    e.t = static_cast<std::int64_t>(std::floor(t));
+    e.x = static_cast<std::int16_t>(pixel % static_cast<std::uint32_t>(geometry_.width));
+    e.y = static_cast<std::int16_t>(pixel / static_cast<std::uint32_t>(geometry_.width));
+    return true;
   }
-  e.t = static_cast<std::int64_t>(std::floor(t));
-  e.x = static_cast<std::int16_t>(pixel % static_cast<std::uint32_t>(geometry_.width));
-  e.y = static_cast<std::int16_t>(pixel / static_cast<std::uint32_t>(geometry_.width));
-  return true;
 }
 
 void NoiseInjector::inject(const EventChunk& in, EventChunk& out) {
@@ -115,7 +183,7 @@ void NoiseInjector::inject(const EventChunk& in, EventChunk& out) {
       out.labels.push_back(kNoise);
     }
     out.events.push_back(e);
-    out.labels.push_back(in.has_labels() ? in.labels[i] : static_cast<std::uint8_t>(kReal));
+    out.labels.push_back(in.has_labels() && !spec_.ignore_input_labels ? in.labels[i] : static_cast<std::uint8_t>(kReal));
     ++counts_.recorded;
   }
 }

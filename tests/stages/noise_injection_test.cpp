@@ -162,6 +162,121 @@ TEST(NoiseInjection, RefusesBadRatesAndKeepsExistingLabels) {
   EXPECT_EQ(out.labels[static_cast<std::size_t>(it - out.events.begin())], kNoise);
 }
 
+TEST(NoiseInjection, HotPixelRatesSpreadLogUniformlyAndKeepAPolarityOfTheirOwn) {
+  NoiseSpec spec;
+  spec.shot_rate_hz = 0;
+  spec.hot_pixels = 12;
+  spec.hot_rate_hz = 20;
+  spec.hot_rate_max_hz = 1000;
+  spec.hot_fixed_polarity = true;
+  NoiseInjector probe(kDavis, spec);
+  ASSERT_EQ(probe.hot_pixels().size(), 12u);
+  double lowest = 1e9, highest = 0;
+  int on = 0;
+  for (std::size_t i = 0; i < 12; ++i) {
+    lowest = std::min(lowest, probe.hot_rate_hz(i)), highest = std::max(highest, probe.hot_rate_hz(i));
+    ASSERT_GE(probe.hot_polarity(i), 0);
+    on += probe.hot_polarity(i);
+  }
+  EXPECT_GE(lowest, 20.0);
+  EXPECT_LE(highest, 1000.0);
+  EXPECT_GT(highest / lowest, 5.0);  // spread, not one rate
+  EXPECT_GT(on, 0);
+  EXPECT_LT(on, 12);
+  const EventChunk out = inject_in_pieces(recording(10.0), spec, 50);
+  std::map<std::uint32_t, std::size_t> index_of;
+  for (std::size_t i = 0; i < 12; ++i) index_of[probe.hot_pixels()[i]] = i;
+  std::vector<int> fired(12, 0);
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    if (out.labels[i] != kNoise) continue;
+    const auto pixel = static_cast<std::uint32_t>(out.events[i].y) * 346u + static_cast<std::uint32_t>(out.events[i].x);
+    ASSERT_TRUE(index_of.count(pixel)) << "noise away from the hot pixels at event " << i;
+    const std::size_t h = index_of[pixel];
+    ASSERT_EQ(out.events[i].p, probe.hot_polarity(h)) << "hot pixel " << h << " changed polarity";
+    ++fired[h];
+  }
+  for (std::size_t h = 0; h < 12; ++h) {
+    const double expected = probe.hot_rate_hz(h) * 10.0;
+    EXPECT_NEAR(fired[h], expected, 6 * std::sqrt(expected) + 1) << "hot pixel " << h;
+  }
+  NoiseSpec bad = spec;
+  bad.hot_rate_max_hz = 10;  // below the lowest rate
+  EXPECT_THROW(NoiseInjector(kDavis, bad), std::invalid_argument);
+}
+
+// A 10x10 noise-only "recording" of 0.5 s: each event at a known place and time.
+RecordedNoise small_noise_recording() {
+  RecordedNoise r;
+  r.geometry = {10, 10};
+  for (int k = 0; k < 500; ++k) r.events.push_back(Event{5'000'000 + k * 1000, static_cast<std::int16_t>(k % 10), static_cast<std::int16_t>((k / 10) % 10), static_cast<std::uint8_t>(k & 1)});
+  return r;
+}
+
+TEST(NoiseInjection, RecordedNoiseIsTiledCroppedAndLoopedAsLabelledNoise) {
+  NoiseSpec spec;
+  spec.shot_rate_hz = 0;
+  const Geometry sensor{25, 15};  // tiles at x 0, 10, 20 (cropped to 5 columns) and y 0, 10 (cropped to 5 rows)
+  EventChunk in;
+  for (std::int64_t t = 1'000'000; t <= 3'000'000; t += 250'000) in.events.push_back(Event{t, 1, 1, 1});  // 2 s
+  NoiseInjector injector(sensor, spec, small_noise_recording());
+  EventChunk out, piece, merged;
+  for (std::size_t i = 0; i < in.size(); i += 2) {
+    piece.events.assign(in.events.begin() + static_cast<long>(i), in.events.begin() + static_cast<long>(std::min(in.size(), i + 2)));
+    injector.inject(piece, merged);
+    out.append(merged);
+  }
+  ASSERT_TRUE(std::is_sorted(out.events.begin(), out.events.end(), [](const Event& a, const Event& b) { return a.t < b.t; }));
+  std::size_t noise = 0;
+  std::vector<int> per_pixel(25 * 15, 0);
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    if (out.labels[i] != kNoise) continue;
+    ++noise;
+    ASSERT_TRUE(sensor.contains(out.events[i].x, out.events[i].y));
+    ++per_pixel[static_cast<std::size_t>(out.events[i].y * 25 + out.events[i].x)];
+  }
+  EXPECT_EQ(noise, injector.counts().transplanted);
+  // 2 s of a 0.5 s loop: every pixel of the sensor fires about 4 times per 0.5 s loop (each
+  // recorded pixel fires 5 times a loop), cropped tiles included.
+  for (int y = 0; y < 15; ++y)
+    for (int x = 0; x < 25; ++x) EXPECT_NEAR(per_pixel[static_cast<std::size_t>(y * 25 + x)], 20, 6) << "pixel " << x << "," << y;
+  // The same output whatever the chunking, thinned by `keep`.
+  NoiseInjector whole(sensor, spec, small_noise_recording());
+  EventChunk once;
+  whole.inject(in, once);
+  EXPECT_EQ(once.events, out.events);
+  RecordedNoise thin = small_noise_recording();
+  thin.keep = 0.25;
+  NoiseInjector thinned(sensor, spec, thin);
+  thinned.inject(in, once);
+  EXPECT_NEAR(static_cast<double>(thinned.counts().transplanted), 0.25 * static_cast<double>(noise), 0.05 * static_cast<double>(noise));
+  // Refusals: no events, events outside their geometry or out of order, a bad fraction.
+  RecordedNoise bad = small_noise_recording();
+  bad.events[7].x = 10;
+  EXPECT_THROW(NoiseInjector(sensor, spec, bad), std::invalid_argument);
+  bad = small_noise_recording();
+  std::swap(bad.events[3], bad.events[4]);
+  EXPECT_THROW(NoiseInjector(sensor, spec, bad), std::invalid_argument);
+  bad = small_noise_recording();
+  bad.keep = 0;
+  EXPECT_THROW(NoiseInjector(sensor, spec, bad), std::invalid_argument);
+  bad.events.clear();
+  bad.keep = 1;
+  EXPECT_THROW(NoiseInjector(sensor, spec, bad), std::invalid_argument);
+}
+
+TEST(NoiseInjection, InputLabelsCanBeIgnored) {
+  EventChunk labelled = recording(0.5);
+  labelled.labels.assign(labelled.size(), kNoise);  // e.g. "background" in a segmentation label
+  NoiseSpec spec;
+  spec.shot_rate_hz = 0;
+  spec.ignore_input_labels = true;
+  NoiseInjector injector(kDavis, spec);
+  EventChunk out;
+  injector.inject(labelled, out);
+  ASSERT_EQ(out.size(), labelled.size());
+  EXPECT_EQ(std::count(out.labels.begin(), out.labels.end(), kReal), static_cast<long>(out.size()));
+}
+
 // `evdenoise inject` on the real DAVIS346 recording: the same seed gives the same bytes, every
 // recorded event is still there with label 1, and an output format without labels is refused.
 TEST(NoiseInjection, CommandOnARealRecordingIsReproducible) {
