@@ -102,7 +102,8 @@ void write_renders(const std::filesystem::path& dir, const LabelledStream& s, co
 
 
 struct EvalArgs {
-  std::string in, dataset, split = "test", tune_on = "scored", filters = "all", model, protocol = "balanced", out;
+  std::string in, dataset, split = "test", tune_on = "scored", filters = "all", model, protocol = "balanced", out, pick_by = "auto", hot_pixels;
+  std::vector<std::string> tune_from;
   double warmup_ms = 100, window_ms = 10, render_ms = 20;
   std::size_t per_class = 0, batch = 256;
   std::uint64_t seed = 1;
@@ -133,6 +134,69 @@ std::vector<MethodResult> evaluate_methods(const Evaluation& eval, const std::ve
   return results;
 }
 
+PickBy pick_by_of(const EvalArgs& a) {
+  if (a.pick_by == "auto") return a.protocol == "stream" ? PickBy::balanced_accuracy : PickBy::accuracy;
+  return a.pick_by == "balanced" ? PickBy::balanced_accuracy : PickBy::accuracy;
+}
+
+// x,y per line (a header line and further columns allowed: `evdenoise inject`'s OUT.hot.csv), as
+// pixel numbers of `geometry`.
+std::vector<std::uint32_t> read_hot_pixels(const std::string& path, const Geometry& geometry) {
+  std::ifstream in(path);
+  if (!in) throw CLI::ValidationError("--hot-pixels", "cannot read " + path);
+  std::vector<std::uint32_t> pixels;
+  std::string line;
+  for (int number = 1; std::getline(in, line); ++number) {
+    if (line.empty() || !std::isdigit(static_cast<unsigned char>(line[0]))) continue;  // the header
+    int x = -1, y = -1;
+    if (std::sscanf(line.c_str(), "%d,%d", &x, &y) != 2 || !geometry.contains(x, y))
+      throw CLI::ValidationError("--hot-pixels", path + " line " + std::to_string(number) + ": '" + line + "' is not x,y inside " + geometry.to_string());
+    pixels.push_back(static_cast<std::uint32_t>(y) * static_cast<std::uint32_t>(geometry.width) + static_cast<std::uint32_t>(x));
+  }
+  return pixels;
+}
+
+// Each filter's setting tuned on other streams: for every setting of its sweep, the pick measure
+// on each stream of `dirs` (their eval.json, the same filters run by `evdenoise eval`), averaged
+// over the streams, so that every training recording counts the same however long it is.
+void tune_from(std::vector<MethodResult>& results, const std::vector<std::string>& dirs) {
+  std::vector<nlohmann::json> tuned;
+  for (const auto& dir : dirs) {
+    const std::filesystem::path path = std::filesystem::path(dir) / "eval.json";
+    std::ifstream in(path);
+    if (!in) throw CLI::ValidationError("--tune-from", "cannot read " + path.string() + " (the output of `evdenoise eval` on a tuning stream)");
+    try {
+      tuned.push_back(nlohmann::json::parse(in));
+    } catch (const std::exception& e) {
+      throw CLI::ValidationError("--tune-from", path.string() + ": " + e.what());
+    }
+  }
+  for (MethodResult& r : results) {
+    if (r.roc_sweep == "score" || r.sweep.empty()) continue;
+    std::vector<double> sum(r.sweep.size(), 0.0);
+    for (std::size_t d = 0; d < tuned.size(); ++d) {
+      const nlohmann::json* found = nullptr;
+      for (const auto& g : tuned[d]["groups"])
+        for (const auto& m : g["methods"])
+          if (m["method"] == r.name) found = &m;
+      const std::string where = std::filesystem::path(dirs[d]).string();
+      if (!found) throw CLI::ValidationError("--tune-from", where + " has no results of " + r.name + ": run the same --filters there");
+      const auto& sweep = (*found)["sweep"];
+      if (sweep.size() != r.sweep_values.size()) throw CLI::ValidationError("--tune-from", where + ": " + r.name + " was swept over other settings");
+      for (std::size_t i = 0; i < sweep.size(); ++i) {
+        if (sweep[i]["value"].get<double>() != r.sweep_values[i]) throw CLI::ValidationError("--tune-from", where + ": " + r.name + " was swept over other settings");
+        const Confusion c{sweep[i]["TP"].get<std::uint64_t>(), sweep[i]["FP"].get<std::uint64_t>(), sweep[i]["TN"].get<std::uint64_t>(),
+                          sweep[i]["FN"].get<std::uint64_t>()};
+        const Measure m = pick_measure(c, r.pick_by);
+        if (!m) throw CLI::ValidationError("--tune-from", where + ": " + r.name + " has an undefined measure at setting " + std::to_string(r.sweep_values[i]) + " (one class only?)");
+        sum[i] += *m;
+      }
+    }
+    r.tune_scores.clear();
+    for (const double v : sum) r.tune_scores.push_back(v / static_cast<double>(tuned.size()));
+  }
+}
+
 EvaluationOptions options_of(const EvalArgs& a) {
   EvaluationOptions o;
   o.protocol = a.protocol == "stream" ? Protocol::stream : Protocol::balanced;
@@ -157,8 +221,12 @@ int evaluate_stream(const EvalArgs& a, const std::vector<std::string>& filters, 
   if (stream.events.empty()) throw CLI::ValidationError("IN", a.in + " holds no events");
   check_filters(filters, stream.geometry);
   if (stream.labels.empty()) spdlog::warn("{} has no per-event labels: only kept events and ESR can be measured", a.in);
-  const Evaluation eval(stream, options_of(a));
-  const std::vector<MethodResult> results = evaluate_methods(eval, filters, model, a, stream.geometry, "");
+  EvaluationOptions options = options_of(a);
+  if (!a.hot_pixels.empty()) options.hot_pixels = read_hot_pixels(a.hot_pixels, stream.geometry);
+  const Evaluation eval(stream, options);
+  std::vector<MethodResult> results = evaluate_methods(eval, filters, model, a, stream.geometry, "");
+  for (auto& r : results) r.pick_by = pick_by_of(a);
+  if (!a.tune_from.empty()) tune_from(results, a.tune_from);
   const auto& o = eval.options();
   if (eval.labelled()) {
     std::printf("\n%s protocol: %zu events scored of %zu, after a %.0f ms warm-up\n",
@@ -168,7 +236,8 @@ int evaluate_stream(const EvalArgs& a, const std::vector<std::string>& filters, 
   } else {
     print_unlabelled_table(results);
   }
-  print_notes(results);
+  const std::string tuned_on = a.tune_from.empty() ? "" : std::to_string(a.tune_from.size()) + " tuning streams (--tune-from)";
+  print_notes(results, tuned_on);
 
   const std::filesystem::path dir = a.out.empty() ? std::filesystem::path(std::filesystem::path(a.in).filename().string() + ".eval") : std::filesystem::path(a.out);
   std::filesystem::create_directories(dir);
@@ -179,12 +248,20 @@ int evaluate_stream(const EvalArgs& a, const std::vector<std::string>& filters, 
   if (eval.labelled()) {
     write_roc_png(dir / "roc.png", results);
     write_sr_nr_png(dir / "sr_nr.png", results, eval.windows_start_us(), o.window_us, t0);
+    if (!a.tune_from.empty()) {
+      nlohmann::json summary = transfer_summary(results);
+      summary["input"] = a.in;
+      summary["tuned_on"] = a.tune_from;
+      print_transfer_summary(summary);
+      std::ofstream(dir / "transfer.json") << summary.dump(1) << '\n';
+      write_transfer_roc_png(dir / "transfer-roc.png", results, summary, std::filesystem::path(a.in).filename().string());
+    }
   }
   const std::int64_t middle = (eval.windows_start_us() + stream.events.back().t) / 2;
   const auto half = static_cast<std::int64_t>(a.render_ms * 500);
   write_renders(dir, stream, results, middle - half, middle + half);
-  std::printf("\nwrote %s: eval.csv, eval.json%s, render-*.png (%.0f ms at %.3f s)\n", dir.string().c_str(),
-              eval.labelled() ? ", windows.csv, roc.png, sr_nr.png" : "", a.render_ms, static_cast<double>(middle - t0) / 1e6);
+  std::printf("\nwrote %s: eval.csv, eval.json%s%s, render-*.png (%.0f ms at %.3f s)\n", dir.string().c_str(),
+              eval.labelled() ? ", windows.csv, roc.png, sr_nr.png" : "", eval.labelled() && !a.tune_from.empty() ? ", transfer.json, transfer-roc.png" : "", a.render_ms, static_cast<double>(middle - t0) / 1e6);
   return status;
 }
 
@@ -223,7 +300,7 @@ int evaluate_dataset(const EvalArgs& a, const std::vector<std::string>& filters,
     scored += eval.scored_count();
     const std::string what = "scene " + std::to_string(s + 1) + "/" + std::to_string(samples.scenes.size()) + " " + (scene.tag.empty() ? scene.path : scene.tag) + " ";
     auto results = evaluate_methods(eval, filters, model, a, stream.geometry, what);
-    for (auto& r : results) r.keep.clear(), r.keep.shrink_to_fit();
+    for (auto& r : results) r.keep.clear(), r.keep.shrink_to_fit(), r.pick_by = pick_by_of(a);
     by_tag[scene.tag.empty() ? scene.path : scene.tag].push_back(results);
     every.push_back(std::move(results));
   }
@@ -274,6 +351,14 @@ Runner add_eval_command(CLI::App& app) {
                   "all, none, or filter specs separated by commas (nnb,stcf:k=3,dt=2000); '+' chains filters (hotpixel+stcf)")
       ->capture_default_str();
   cmd->add_option("--model", a->model, "also evaluate this model (.safetensors), through the pipeline");
+  cmd->add_option("--pick-by", a->pick_by, "what a filter's best setting maximises: accuracy, balanced ((TPR + TNR) / 2), or auto "
+                                            "(balanced for the stream protocol, accuracy for balanced sets, where they are equal)")
+      ->check(CLI::IsMember({"auto", "accuracy", "balanced"}))
+      ->capture_default_str();
+  cmd->add_option("--tune-from", a->tune_from,
+                  "IN: pick each filter's setting on other streams instead, the folders of their `evdenoise eval --out` (same --filters), "
+                  "by the mean over them; writes transfer.json and transfer-roc.png (the model against the filters tuned there and the best here)");
+  cmd->add_option("--hot-pixels", a->hot_pixels, "IN: a list of hot pixels (x,y per line; `evdenoise inject` writes OUT.hot.csv): how many of their events each method removes");
   cmd->add_option("--protocol", a->protocol, "balanced (equal real and noise events, the paper's) or stream (every event)")
       ->check(CLI::IsMember({"balanced", "stream"}))
       ->capture_default_str();
@@ -288,6 +373,8 @@ Runner add_eval_command(CLI::App& app) {
   a->reader.add_to(*cmd);
   return [a]() {
     if (a->in.empty() && a->dataset.empty()) throw CLI::RequiredError("IN or --dataset");
+    if (!a->dataset.empty() && (!a->tune_from.empty() || !a->hot_pixels.empty()))
+      throw CLI::ValidationError("--tune-from", "--tune-from and --hot-pixels take a labelled IN, not --dataset");
     std::vector<std::string> filters;
     try {
       filters = split_methods(a->filters);

@@ -34,6 +34,18 @@ void print_notes(const std::vector<MethodResult>& results, const std::string& tu
 void write_tables(const std::filesystem::path& dir, nlohmann::json header, const std::vector<ResultGroup>& groups,
                   std::int64_t windows_start_us, std::int64_t window_us);
 void write_roc_png(const std::filesystem::path& path, const std::vector<MethodResult>& results);
+
+// The model against filters tuned elsewhere (eval --tune-from), by each result's pick measure: the
+// model's measure, TPR, TNR, AUC and hot-pixel events removed; the filter and setting best where
+// tuned (highest tune score), scored here; the best here among the filters at their tuned settings;
+// the oracle (the filter and setting best here); the best filter at its default setting; the highest
+// filter AUC; and the model's margins over them. Fields are null where undefined.
+nlohmann::json transfer_summary(const std::vector<MethodResult>& results);
+void print_transfer_summary(const nlohmann::json& summary);
+// The ROC of the model and of the filters the summary names, each filter's tuned and oracle
+// settings marked, and the model's operating point.
+void write_transfer_roc_png(const std::filesystem::path& path, const std::vector<MethodResult>& results, const nlohmann::json& summary,
+                            const std::string& title);
 // SR and NR per window; times on the x axis from `t0_us`.
 void write_sr_nr_png(const std::filesystem::path& path, const std::vector<MethodResult>& results, std::int64_t windows_start_us,
                      std::int64_t window_us, std::int64_t t0_us);

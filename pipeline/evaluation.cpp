@@ -40,6 +40,7 @@ MethodResult combine(const std::vector<MethodResult>& parts) {
   all.sweep.assign(all.sweep_values.size(), Confusion{});
   all.tune_sweep.assign(parts.front().tune_sweep.size(), Confusion{});
   all.timed_as = parts.front().timed_as;
+  all.pick_by = parts.front().pick_by;
   for (const MethodResult& p : parts) {
     if (p.name != all.name || p.sweep_values != all.sweep_values || p.roc_sweep != all.roc_sweep || p.tune_sweep.size() != all.tune_sweep.size())
       throw std::invalid_argument("results of different methods cannot be combined: " + all.name + ", " + p.name);
@@ -49,6 +50,8 @@ MethodResult combine(const std::vector<MethodResult>& parts) {
     all.scores.insert(all.scores.end(), p.scores.begin(), p.scores.end());
     all.score_labels.insert(all.score_labels.end(), p.score_labels.begin(), p.score_labels.end());
     all.kept += p.kept;
+    all.hot_events += p.hot_events;
+    all.hot_kept += p.hot_kept;
     all.events += p.events;
     all.seconds += p.seconds;
   }
@@ -57,12 +60,21 @@ MethodResult combine(const std::vector<MethodResult>& parts) {
   return all;
 }
 
+Measure pick_measure(const Confusion& c, PickBy by) {
+  const Measures m = measures(c);
+  return by == PickBy::accuracy ? m.accuracy : m.balanced_accuracy;
+}
+
 std::optional<BestSetting> best_setting(const MethodResult& r) {
+  const PickBy by = r.pick_by;
   const std::vector<Confusion>& tune = r.tune_sweep.empty() ? r.sweep : r.tune_sweep;
   std::optional<BestSetting> best;
-  for (std::size_t i = 0; i < tune.size() && i < r.sweep.size(); ++i) {
-    const Measure t = measures(tune[i]).accuracy, a = measures(r.sweep[i]).accuracy;
-    if (t && a && (!best || *t > best->tune_accuracy)) best = BestSetting{r.sweep_values[i], *a, *t};
+  for (std::size_t i = 0; i < r.sweep.size(); ++i) {
+    const Measure t = !r.tune_scores.empty() ? (i < r.tune_scores.size() ? Measure(r.tune_scores[i]) : Measure{})
+                      : i < tune.size()      ? pick_measure(tune[i], by)
+                                             : Measure{};
+    const Measure a = pick_measure(r.sweep[i], by);
+    if (t && a && (!best || *t > best->tune_score)) best = BestSetting{r.sweep_values[i], *a, *t};
   }
   return best;
 }
@@ -79,6 +91,14 @@ Evaluation::Evaluation(const LabelledStream& stream, EvaluationOptions options) 
   if (first == stream.events.size())
     throw std::invalid_argument("no event after the warm-up of " + std::to_string(options.warmup_us) + " us");
   scored_.assign(stream.events.size(), 0);
+  if (!options.hot_pixels.empty()) {
+    const std::size_t pixels = static_cast<std::size_t>(stream.geometry.width) * static_cast<std::size_t>(stream.geometry.height);
+    hot_.assign(pixels, 0);
+    for (const std::uint32_t p : options.hot_pixels) {
+      if (p >= pixels) throw std::invalid_argument("hot pixel " + std::to_string(p) + " is outside the " + stream.geometry.to_string() + " sensor");
+      hot_[p] = 1;
+    }
+  }
   if (!labelled()) return;
   if (options.protocol == Protocol::stream) {
     std::fill(scored_.begin() + static_cast<std::ptrdiff_t>(first), scored_.end(), 1);
@@ -124,6 +144,15 @@ MethodResult Evaluation::score(std::string name, std::string settings, std::vect
     WindowedConfusion windows(windows_start_us_, options_.window_us);
     for (std::size_t i = 0; i < keep.size(); ++i) windows.add(stream_.events[i].t, stream_.labels[i] == kReal, keep[i] != 0);
     r.windows = windows.windows();
+    if (!hot_.empty())
+      for (std::size_t i = 0; i < keep.size(); ++i) {
+        const Event& e = stream_.events[i];
+        if (!scored_[i] || stream_.labels[i] != kNoise || !stream_.geometry.contains(e.x, e.y)) continue;
+        if (hot_[static_cast<std::size_t>(e.y) * static_cast<std::size_t>(stream_.geometry.width) + static_cast<std::size_t>(e.x)]) {
+          ++r.hot_events;
+          r.hot_kept += keep[i] != 0;
+        }
+      }
   }
   r.events = keep.size();
   r.keep = std::move(keep);

@@ -41,7 +41,15 @@ struct EvaluationOptions {
   // chosen: indices of the events a filter's sweep is tuned on (e.g. a graph-sample file's train
   // split, when its test split is scored); empty: the best setting is the best on the scored events.
   std::vector<std::uint64_t> tune_on;
+  // Pixels (y * width + x) of hot pixels: the noise events there are counted apart
+  // (MethodResult::hot_events, hot_kept).
+  std::vector<std::uint32_t> hot_pixels;
 };
+
+// What a best setting maximises: the accuracy (the paper's balanced sets, where it equals the
+// balanced accuracy) or the balanced accuracy (whole streams, where one class may be most events).
+enum class PickBy { accuracy, balanced_accuracy };
+Measure pick_measure(const Confusion& c, PickBy by);
 
 struct MethodResult {
   std::string name;                 // as the caller named the method
@@ -53,6 +61,12 @@ struct MethodResult {
   std::vector<double> sweep_values; // a filter's settings of the swept parameter
   std::vector<Confusion> sweep;     // and its confusion at each, over the scored events
   std::vector<Confusion> tune_sweep;  // and over the events it is tuned on (EvaluationOptions::tune_on); else empty
+  // Or, per setting, the measure it is tuned by, already reduced over other streams (e.g. the mean
+  // balanced accuracy over training recordings); when present it, not tune_sweep, picks the setting.
+  std::vector<double> tune_scores;
+  PickBy pick_by = PickBy::accuracy;  // what its best setting maximises
+  // Hot-pixel events (EvaluationOptions::hot_pixels) among the scored ones, and how many it kept.
+  std::uint64_t hot_events = 0, hot_kept = 0;
   std::vector<float> scores;        // the model's p(real) on the scored events, in order
   std::vector<std::uint8_t> score_labels;
   std::vector<std::uint8_t> keep;   // per event of the stream
@@ -68,12 +82,12 @@ struct MethodResult {
 // out. Throws std::invalid_argument when the parts are not the same method.
 MethodResult combine(const std::vector<MethodResult>& parts);
 
-// A filter's best setting of its swept parameter: the highest accuracy on the events it is tuned
-// on, those scored unless the result has a tune_sweep (the setting a user tuning on that data would
-// pick), with its accuracy on the scored events. nullopt without a sweep.
+// A filter's best setting of its swept parameter: the highest r.pick_by measure on the events it is tuned
+// on, those scored unless the result has tune_scores or a tune_sweep (the setting a user tuning on
+// that data would pick), with its measure on the scored events. nullopt without a sweep.
 struct BestSetting {
-  double value, accuracy;
-  double tune_accuracy;  // on the events it was picked on: accuracy again when those are the scored ones
+  double value, score;
+  double tune_score;  // where it was picked: score again when that is the scored events
 };
 std::optional<BestSetting> best_setting(const MethodResult& r);
 
@@ -103,6 +117,7 @@ class Evaluation {
   const LabelledStream& stream_;
   EvaluationOptions options_;
   std::vector<std::uint8_t> scored_, tune_;
+  std::vector<std::uint8_t> hot_;  // per pixel: 1 at a hot pixel; empty without hot pixels
   std::size_t scored_count_ = 0;
   std::int64_t windows_start_us_ = 0;
 };

@@ -36,6 +36,7 @@ Measures measures(const Confusion& c) {
   m.tpr = ratio(tp, tp + fn);
   m.tnr = ratio(tn, tn + fp);
   if (m.tnr) m.fpr = 1.0 - *m.tnr;
+  if (m.tpr && m.tnr) m.balanced_accuracy = (*m.tpr + *m.tnr) / 2;
   m.f1 = ratio(2 * tp, 2 * tp + fp + fn);
   m.out_snr = ratio(tp, fp);
   if (m.out_snr && *m.out_snr > 0) m.snr_db = 10 * std::log10(*m.out_snr);

@@ -33,6 +33,9 @@ struct Measures {
   // The paper's: accuracy (TP+TN)/all; SR = TP/(TP+FP); NR = FN/(TN+FN); SNR = TP/FN, as the
   // paper defines it.
   Measure accuracy, sr, nr, paper_snr;
+  // (TPR + TNR) / 2: accuracy as if both classes were as many (the measure of a whole stream,
+  // mostly noise or mostly signal; on the paper's balanced sets it is the accuracy).
+  Measure balanced_accuracy;
   // The field's: TPR = TP/(TP+FN); TNR = TN/(TN+FP); FPR = 1 - TNR; F1; outSNR = TP/FP (jAER);
   // SNR in dB = 10 log10(TP/FP) (DVSCLEAN).
   Measure tpr, tnr, fpr, f1, out_snr, snr_db;

@@ -77,7 +77,7 @@ TEST(Evaluation, BalancedScoresEqualClassesAfterTheWarmUpAndStreamScoresEverythi
   EXPECT_EQ(Evaluation(s, o).scored_count(), 200u);
   EXPECT_EQ(Evaluation(s, o).scored(), Evaluation(s, o).scored());  // the same seed, the same draw
   o.seed = 2;
-  EXPECT_NE(Evaluation(s, o).scored(), Evaluation(s, EvaluationOptions{Protocol::balanced, 50'000, 10'000, 100, 1, {}, {}}).scored());
+  EXPECT_NE(Evaluation(s, o).scored(), Evaluation(s, EvaluationOptions{Protocol::balanced, 50'000, 10'000, 100, 1, {}, {}, {}}).scored());
 
   o.protocol = Protocol::stream;
   const Evaluation stream(s, o);
@@ -193,7 +193,7 @@ TEST(Evaluation, ChosenEventsCombineAcrossStreamsAndTheBestSettingIsTheSweepsMos
   EXPECT_NEAR(*both.roc.auc, *r.roc.auc, 1e-12);
   const auto best = best_setting(r);
   ASSERT_TRUE(best);
-  for (const Confusion& c : r.sweep) EXPECT_LE(*measures(c).accuracy, best->accuracy);
+  for (const Confusion& c : r.sweep) EXPECT_LE(*measures(c).accuracy, best->score);
   EXPECT_THROW(combine({r, eval.filter("nnb", "nnb")}), std::invalid_argument);
   o.chosen = {s.events.size()};
   EXPECT_THROW(Evaluation(s, o), std::invalid_argument);  // past the end
@@ -216,8 +216,8 @@ TEST(Evaluation, ABestSettingTunedOnOtherEventsIsScoredOnTheChosenOnes) {
   const auto best = best_setting(r);
   ASSERT_TRUE(best);
   EXPECT_EQ(best->value, r.sweep_values[tuned]);
-  EXPECT_EQ(best->tune_accuracy, *measures(r.tune_sweep[tuned]).accuracy);
-  EXPECT_EQ(best->accuracy, *measures(r.sweep[tuned]).accuracy);
+  EXPECT_EQ(best->tune_score, *measures(r.tune_sweep[tuned]).accuracy);
+  EXPECT_EQ(best->score, *measures(r.sweep[tuned]).accuracy);
   EXPECT_EQ(r.tune_sweep[0].total(), o.tune_on.size());
   // combine() adds the tuning sweeps too.
   EXPECT_EQ(combine({r, r}).tune_sweep[1].tp, 2 * r.tune_sweep[1].tp);
@@ -226,10 +226,53 @@ TEST(Evaluation, ABestSettingTunedOnOtherEventsIsScoredOnTheChosenOnes) {
   EXPECT_TRUE(plain.tune_sweep.empty());
   const auto plain_best = best_setting(plain);
   ASSERT_TRUE(plain_best);
-  EXPECT_EQ(plain_best->accuracy, plain_best->tune_accuracy);
-  for (const Confusion& c : plain.sweep) EXPECT_LE(*measures(c).accuracy, plain_best->accuracy);
+  EXPECT_EQ(plain_best->score, plain_best->tune_score);
+  for (const Confusion& c : plain.sweep) EXPECT_LE(*measures(c).accuracy, plain_best->score);
   o.tune_on = {s.events.size()};
   EXPECT_THROW(Evaluation(s, o), std::invalid_argument);  // past the end
+}
+
+// Whole streams are tuned by balanced accuracy; scores tuned on other streams, when given, pick the
+// setting; hot-pixel events are counted apart, with what each method kept of them.
+TEST(Evaluation, StreamsPickByBalancedAccuracyOrByScoresFromElsewhereAndCountHotPixels) {
+  LabelledStream s = bar_in_noise();
+  EvaluationOptions o;
+  o.protocol = Protocol::stream;
+  o.warmup_us = 0;
+  const std::uint32_t hot = 5 * static_cast<std::uint32_t>(kG.width) + 7;  // (7, 5)
+  o.hot_pixels = {hot, 3};
+  std::size_t hot_noise = 0;
+  for (std::size_t i = 0; i < s.events.size(); ++i) {
+    const auto pixel = static_cast<std::uint32_t>(s.events[i].y) * static_cast<std::uint32_t>(kG.width) + static_cast<std::uint32_t>(s.events[i].x);
+    hot_noise += s.labels[i] == kNoise && (pixel == hot || pixel == 3);
+  }
+  ASSERT_GT(hot_noise, 0u);
+  MethodResult r = Evaluation(s, o).filter("stcf", "stcf:k=2");
+  EXPECT_EQ(r.hot_events, hot_noise);
+  std::size_t kept = 0;
+  for (std::size_t i = 0; i < s.events.size(); ++i) {
+    const auto pixel = static_cast<std::uint32_t>(s.events[i].y) * static_cast<std::uint32_t>(kG.width) + static_cast<std::uint32_t>(s.events[i].x);
+    kept += s.labels[i] == kNoise && (pixel == hot || pixel == 3) && r.keep[i];
+  }
+  EXPECT_EQ(r.hot_kept, kept);
+  r.pick_by = PickBy::balanced_accuracy;
+  std::size_t most = 0;
+  for (std::size_t i = 0; i < r.sweep.size(); ++i)
+    if (*measures(r.sweep[i]).balanced_accuracy > *measures(r.sweep[most]).balanced_accuracy) most = i;
+  auto best = best_setting(r);
+  ASSERT_TRUE(best);
+  EXPECT_EQ(best->value, r.sweep_values[most]);
+  EXPECT_EQ(best->score, *measures(r.sweep[most]).balanced_accuracy);
+  // Scores from elsewhere that favour the last setting pick it, and are its tune score.
+  r.tune_scores.assign(r.sweep.size(), 0.5);
+  r.tune_scores.back() = 0.9;
+  best = best_setting(r);
+  ASSERT_TRUE(best);
+  EXPECT_EQ(best->value, r.sweep_values.back());
+  EXPECT_EQ(best->tune_score, 0.9);
+  EXPECT_EQ(best->score, *measures(r.sweep.back()).balanced_accuracy);
+  o.hot_pixels = {static_cast<std::uint32_t>(kG.width * kG.height)};
+  EXPECT_THROW(Evaluation(s, o), std::invalid_argument);  // outside the sensor
 }
 
 TEST(FilterSweep, SweepsTheLastFiltersTimeParameterAroundItsValue) {
@@ -354,6 +397,73 @@ TEST(EvalCommand, TunesFiltersOnTheTrainSplitWhenAsked) {
   ASSERT_EQ(test::run_cli("eval --dataset " + dir.file("d.h5") + " --filters stcf,baf --out " + dir.file("s"), &out), 0) << out;
   EXPECT_NE(out.find("on these very events"), std::string::npos) << out;
   EXPECT_NE(test::run_cli("eval --dataset " + dir.file("d.h5") + " --filters stcf --tune-on train --split all --out " + dir.file("x")), 0);
+}
+
+// eval --tune-from: each filter's setting is the one with the best mean balanced accuracy over the
+// tuning streams' eval.json; the summary names it, scores it here, and puts the oracle beside it.
+TEST(EvalCommand, TunesFiltersOnOtherStreamsAndSummarisesTheModelAgainstThem) {
+  test::ScratchDir dir;
+  LabelledStream bar = write_bar_in_noise(dir.file("bar.h5"));
+  // Two tuning streams: the same bar under other noise.
+  for (const auto& [name, rate] : std::vector<std::pair<std::string, double>>{{"t1", 1.0}, {"t2", 8.0}}) {
+    EventChunk clean;
+    for (std::size_t i = 0; i < bar.events.size(); ++i)
+      if (bar.labels[i] == kReal) clean.events.push_back(bar.events[i]);
+    NoiseSpec noise;
+    noise.shot_rate_hz = rate;
+    noise.seed = 11;
+    NoiseInjector injector(kG, noise);
+    EventChunk out;
+    injector.inject(clean, out);
+    test::write_events(dir.file(name + ".h5"), out, kG);
+  }
+  const std::string filters = " --protocol stream --warmup-ms 0 --filters stcf,baf";
+  std::string out;
+  for (const char* t : {"t1", "t2"}) ASSERT_EQ(test::run_cli("eval " + dir.file(std::string(t) + ".h5") + filters + " --out " + dir.file(std::string(t) + ".eval"), &out), 0) << out;
+  ASSERT_EQ(test::run_cli("model init " + dir.file("m.safetensors") + " --polarity"), 0);
+  test::write_bytes(dir.file("hot.csv"), "x,y,rate_hz,polarity\n7,5,100,on\n");
+  ASSERT_EQ(test::run_cli("eval " + dir.file("bar.h5") + filters + " --model " + dir.file("m.safetensors") + " --hot-pixels " + dir.file("hot.csv") +
+                              " --tune-from " + dir.file("t1.eval") + " " + dir.file("t2.eval") + " --out " + dir.file("e"),
+                          &out),
+            0)
+      << out;
+  EXPECT_NE(out.find("best filter tuned elsewhere"), std::string::npos) << out;
+  EXPECT_TRUE(std::filesystem::exists(dir.file("e/transfer-roc.png")));
+  std::ifstream in(dir.file("e/transfer.json"));
+  const nlohmann::json summary = nlohmann::json::parse(in);
+  // The tuned setting, recomputed from the tuning streams' own tables.
+  const auto sweep_of = [&](const std::string& folder, const std::string& method) {
+    std::ifstream f(dir.file(folder + "/eval.json"));
+    const nlohmann::json j = nlohmann::json::parse(f);
+    for (const auto& m : j["groups"][0]["methods"])
+      if (m["method"] == method) return m["sweep"];
+    return nlohmann::json();
+  };
+  double best = -1, best_value = 0;
+  std::string best_filter;
+  for (const char* method : {"stcf", "baf"}) {
+    const nlohmann::json a = sweep_of("t1.eval", method), b = sweep_of("t2.eval", method);
+    ASSERT_EQ(a.size(), b.size());
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      const auto ba = [](const nlohmann::json& e) {
+        const double tp = e["TP"], fp = e["FP"], tn = e["TN"], fn = e["FN"];
+        return (tp / (tp + fn) + tn / (tn + fp)) / 2;
+      };
+      const double mean = (ba(a[i]) + ba(b[i])) / 2;
+      if (mean > best) best = mean, best_value = a[i]["value"], best_filter = method;
+    }
+  }
+  EXPECT_EQ(summary["train_tuned"]["filter"], best_filter);
+  EXPECT_EQ(summary["train_tuned"]["value"].get<double>(), best_value);
+  EXPECT_NEAR(summary["train_tuned"]["tune_score"].get<double>(), best, 1e-12);
+  EXPECT_GE(summary["oracle"]["score"].get<double>(), summary["train_tuned"]["score"].get<double>());
+  EXPECT_GE(summary["oracle"]["score"].get<double>(), summary["best_here_of_train_tuned"]["score"].get<double>());
+  EXPECT_TRUE(summary["model"]["AUC"].is_number());
+  EXPECT_GT(summary["model"]["hot_events"].get<std::uint64_t>(), 0u);
+  EXPECT_NEAR(summary["margin_over_oracle"].get<double>(), summary["model"]["score"].get<double>() - summary["oracle"]["score"].get<double>(), 1e-12);
+  // A tuning folder without one of the filters, or none at all, is refused.
+  EXPECT_NE(test::run_cli("eval " + dir.file("bar.h5") + " --protocol stream --filters stcf,nnb --tune-from " + dir.file("t1.eval") + " --out " + dir.file("x")), 0);
+  EXPECT_NE(test::run_cli("eval " + dir.file("bar.h5") + filters + " --tune-from " + dir.file("nowhere") + " --out " + dir.file("x")), 0);
 }
 
 TEST(FilterCommand, UsesTheShippedModelByDefaultAndScoresLabelledInput) {

@@ -34,6 +34,9 @@ TEST(Metrics, HandComputedConfusion) {
   EXPECT_DOUBLE_EQ(*m.f1, 80.0 / 95.0);
   EXPECT_DOUBLE_EQ(*m.out_snr, 4.0);
   EXPECT_NEAR(*m.snr_db, 6.0206, 1e-4);
+  EXPECT_DOUBLE_EQ(*m.balanced_accuracy, (40.0 / 45.0 + 45.0 / 55.0) / 2);
+  // Equal classes: the balanced accuracy is the accuracy.
+  EXPECT_DOUBLE_EQ(*measures(make(30, 10, 40, 20)).balanced_accuracy, 0.7);
 }
 
 TEST(Metrics, EmptyAndOneClassAreUndefinedNotDividedByZero) {
@@ -44,7 +47,7 @@ TEST(Metrics, EmptyAndOneClassAreUndefinedNotDividedByZero) {
   EXPECT_DOUBLE_EQ(*all_real.accuracy, 1.0);
   EXPECT_DOUBLE_EQ(*all_real.tpr, 1.0);
   EXPECT_DOUBLE_EQ(*all_real.f1, 1.0);
-  EXPECT_FALSE(all_real.tnr || all_real.fpr || all_real.nr || all_real.paper_snr || all_real.out_snr || all_real.snr_db);
+  EXPECT_FALSE(all_real.tnr || all_real.fpr || all_real.nr || all_real.paper_snr || all_real.out_snr || all_real.snr_db || all_real.balanced_accuracy);
   const Measures all_noise = measures(make(0, 0, 10, 0));
   EXPECT_DOUBLE_EQ(*all_noise.tnr, 1.0);
   EXPECT_DOUBLE_EQ(*all_noise.fpr, 0.0);
