@@ -1,6 +1,10 @@
 // `evdenoise model init`: a randomly initialised model file, for tests and benchmarks until a
 // trained one exists; `evdenoise model info`: what a model file holds; `evdenoise model
-// calibrate`: a model's noise calibration (model/noise_calibration.hpp) fitted on graph samples.
+// calibrate`: a model's noise calibration (model/noise_calibration.hpp) fitted on graph samples;
+// `evdenoise model operating-point`: a model's decisions at a fixed threshold or at an operating
+// point every stream sets for itself (stages/adaptive_threshold.hpp).
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <map>
 #include <stdexcept>
@@ -12,6 +16,7 @@
 #include "io/graph_dataset.hpp"
 #include "model/gnn_transformer.hpp"
 #include "stages/graph_sampling.hpp"
+#include "stages/metrics.hpp"
 
 namespace evd::app {
 namespace {
@@ -97,12 +102,16 @@ Runner add_model_command(CLI::App& app) {
   auto* init = cmd->add_subcommand("init", "write a randomly initialised model (safetensors)");
   auto* info = cmd->add_subcommand("info", "print a model file's architecture and window");
   auto* calibrate = cmd->add_subcommand("calibrate", "fit a model's score to the stream's noise rate and the events' support counts on the train split of graph samples (beyond the paper)");
+  auto* operating = cmd->add_subcommand("operating-point", "decide at the model's fixed threshold, or at an operating point each stream sets for itself from scored probes (beyond the paper)");
   struct Args {
     ModelSpec spec;
     std::uint64_t seed = 1;
     std::string out, in, data;
-    bool weigh_tags = false, rate_only = false;
+    bool weigh_tags = false, rate_only = false, adaptive = false;
     std::vector<std::string> emphasis;
+    std::string mode = "adaptive";
+    OperatingPointParams operating;
+    double horizon_ms = 1000;
   };
   auto a = std::make_shared<Args>();
   init->add_option("--quantities", a->spec.quantities, "EventConv quantities: 3, 4, 6 or 7")->check(CLI::IsMember({3, 4, 6, 7}))->capture_default_str();
@@ -122,9 +131,32 @@ Runner add_model_command(CLI::App& app) {
       ->allow_extra_args(false)
       ->needs(weigh_tags);
   calibrate->add_flag("--rate-only", a->rate_only, "fit the noise rate's terms alone, without the samples' support counts");
-  return [a, init, calibrate]() {
+  init->add_flag("--adaptive", a->adaptive, "decide at an adaptive operating point (default settings)");
+  operating->add_option("MODEL", a->in, "model .safetensors")->required();
+  operating->add_option("MODE", a->mode, "adaptive or fixed (at the model's threshold)")->check(CLI::IsMember({"adaptive", "fixed"}))->capture_default_str();
+  operating->add_option("--probe-every", a->operating.probe_every, "a probe per this many events")->check(CLI::Range(1, 1 << 20))->capture_default_str();
+  operating->add_option("--horizon-ms", a->horizon_ms, "the memory of the score histograms, ms of stream time")->check(CLI::Range(0.001, 1e9))->capture_default_str();
+  operating->add_option("--min-probes", a->operating.min_probes, "probes seen before the threshold adapts")->check(CLI::Range(1, 1 << 30))->capture_default_str();
+  operating->add_option("--update-every", a->operating.update_every, "events between two updates of the threshold")->check(CLI::Range(1, 1 << 30))->capture_default_str();
+  operating->add_option("--out", a->out, "the model to write (.safetensors)")->required();
+  return [a, init, calibrate, operating]() {
     if (calibrate->parsed()) return run_calibrate(a->in, a->data, a->out, a->weigh_tags, a->emphasis, a->rate_only);
+    if (operating->parsed()) {
+      a->operating.horizon_us = std::max<std::int64_t>(1, static_cast<std::int64_t>(std::llround(a->horizon_ms * 1000)));
+      const GnnTransformer m = GnnTransformer::load(a->in).with_operating_point(a->mode == "adaptive" ? std::optional(a->operating) : std::nullopt);
+      TensorFile file = m.tensors();
+      file.metadata["operating_point_with"] = "evdenoise model operating-point " + a->in + " " + a->mode +
+                                              (a->mode == "adaptive" ? " --probe-every " + std::to_string(a->operating.probe_every) + " --horizon-ms " +
+                                                                           measure_text(a->horizon_ms, "%g") + " --min-probes " + std::to_string(a->operating.min_probes) +
+                                                                           " --update-every " + std::to_string(a->operating.update_every)
+                                                                     : "") +
+                                              " --out " + a->out;
+      write_safetensors(a->out, file);
+      std::printf("wrote %s: %s\n", a->out.c_str(), GnnTransformer::load(a->out).spec().name().c_str());
+      return 0;
+    }
     if (init->parsed()) {
+      if (a->adaptive) a->spec.operating_point = OperatingPointParams{};
       const GnnTransformer m = GnnTransformer::random(a->spec, a->seed);
       m.save(a->out);
       std::printf("wrote %s: %s, L %d, T %lld us, N_max %d, random (seed %llu)\n", a->out.c_str(), a->spec.name().c_str(), a->spec.L, static_cast<long long>(a->spec.T_us), a->spec.N_max, static_cast<unsigned long long>(a->seed));

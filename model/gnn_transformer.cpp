@@ -44,7 +44,7 @@ int parse_int(const std::map<std::string, std::string>& meta, const std::string&
 std::string ModelSpec::name() const {
   return std::to_string(quantities) + "Q, " + std::to_string(layers) + " layer" + (layers == 1 ? "" : "s") + (polarity ? ", polarity" : "") +
          (embedding > 0 ? ", width " + std::to_string(embedding) : "") + (calibration ? ", noise-calibrated" : "") +
-         (calibration && calibration->support.windows() > 0 ? " with support counts" : "");
+         (calibration && calibration->support.windows() > 0 ? " with support counts" : "") + (operating_point ? ", adaptive operating point" : "");
 }
 
 std::map<std::string, std::vector<std::int64_t>> expected_tensors(const ModelSpec& spec) {
@@ -114,15 +114,18 @@ void GnnTransformer::build_from_tensors(const std::string& origin) {
   if (!(spec_.threshold >= 0.f && spec_.threshold <= 1.f)) throw ModelError(origin + ": metadata 'threshold' must be in [0, 1]");
   try {
     spec_.calibration = NoiseCalibration::from_metadata(meta);
+    spec_.operating_point = OperatingPointParams::from_metadata(meta);
   } catch (const std::invalid_argument& e) {
     throw ModelError(origin + ": " + e.what());
   }
   static const char* const kSpecKeys[] = {"quantities", "layers", "L", "T_us", "N_max", "threshold", "polarity", "width"};
   const auto& calibration_keys = NoiseCalibration::metadata_keys();
+  const auto& operating_keys = OperatingPointParams::metadata_keys();
   spec_.extra_metadata.clear();
   for (const auto& [key, value] : meta)
     if (std::find(std::begin(kSpecKeys), std::end(kSpecKeys), key) == std::end(kSpecKeys) &&
-        std::find(calibration_keys.begin(), calibration_keys.end(), key) == calibration_keys.end())
+        std::find(calibration_keys.begin(), calibration_keys.end(), key) == calibration_keys.end() &&
+        std::find(operating_keys.begin(), operating_keys.end(), key) == operating_keys.end())
       spec_.extra_metadata[key] = value;
   support_table_.clear();
   if (spec_.calibration) support_table_.assign(spec_.calibration->table.begin(), spec_.calibration->table.end());
@@ -214,6 +217,7 @@ GnnTransformer GnnTransformer::random(const ModelSpec& spec, std::uint64_t seed)
   if (spec.polarity) file.metadata["polarity"] = "1";
   if (spec.embedding > 0) file.metadata["width"] = std::to_string(spec.embedding);
   if (spec.calibration) spec.calibration->to_metadata(file.metadata);
+  if (spec.operating_point) spec.operating_point->to_metadata(file.metadata);
   for (const auto& [k, v] : spec.extra_metadata) file.metadata[k] = v;
   return from_tensors(file, "random model");
 }
@@ -225,6 +229,13 @@ GnnTransformer GnnTransformer::with_calibration(const std::optional<NoiseCalibra
   for (const auto& key : NoiseCalibration::metadata_keys()) file.metadata.erase(key);
   if (calibration) calibration->to_metadata(file.metadata);
   return from_tensors(file, calibration ? "calibrated model" : "uncalibrated model");
+}
+
+GnnTransformer GnnTransformer::with_operating_point(const std::optional<OperatingPointParams>& operating_point) const {
+  TensorFile file = tensors_;
+  for (const auto& key : OperatingPointParams::metadata_keys()) file.metadata.erase(key);
+  if (operating_point) operating_point->to_metadata(file.metadata);
+  return from_tensors(file, operating_point ? "model with an adaptive operating point" : "model with a fixed threshold");
 }
 
 // The forward pass runs on tiles of GraphBatch::kTile events: one fixed-size Eigen array per

@@ -17,6 +17,7 @@
 
 #include "model/graph_batch.hpp"
 #include "model/noise_calibration.hpp"
+#include "model/operating_point.hpp"
 #include "model/safetensors.hpp"
 
 namespace evd {
@@ -38,11 +39,15 @@ struct ModelSpec {
   // event's support counts, which score() then reads from GraphBatch::noise_rate and
   // ::support_counts (model/noise_calibration.hpp; metadata "noise_calibration", "support_*").
   std::optional<NoiseCalibration> calibration;
+  // Beyond the paper: decisions at an operating point each stream sets for itself from scored
+  // probes (stages/adaptive_threshold.hpp) instead of at `threshold` (metadata "operating_point").
+  std::optional<OperatingPointParams> operating_point;
   std::map<std::string, std::string> extra_metadata;  // what trained it, etc.
 
   int inputs() const { return quantities + (polarity ? 1 : 0); }  // k: quantities per node
   int width() const { return embedding > 0 ? embedding : inputs(); }  // features of h and the transformer
-  std::string name() const;  // "7Q, 2 layers" (+ ", polarity") (+ ", width 16") (+ ", noise-calibrated" (+ " with support counts"))
+  // "7Q, 2 layers" (+ ", polarity") (+ ", width 16") (+ ", noise-calibrated" (+ " with support counts")) (+ ", adaptive operating point")
+  std::string name() const;
 };
 
 class GnnTransformer {
@@ -56,6 +61,8 @@ class GnnTransformer {
   void save(const std::string& path) const;
   // The same network with another calibration (std::nullopt: none), its metadata to match.
   GnnTransformer with_calibration(const std::optional<NoiseCalibration>& calibration) const;
+  // The same model deciding at another operating point (std::nullopt: its fixed threshold).
+  GnnTransformer with_operating_point(const std::optional<OperatingPointParams>& operating_point) const;
 
   const ModelSpec& spec() const { return spec_; }
   const TensorFile& tensors() const { return tensors_; }

@@ -10,13 +10,17 @@
 #include <tbb/global_control.h>
 #include <tbb/task_arena.h>
 
+#include <algorithm>
 #include <atomic>
+#include <cmath>
+#include <optional>
 #include <map>
 #include <condition_variable>
 #include <mutex>
 #include <stop_token>
 #include <thread>
 
+#include "stages/adaptive_threshold.hpp"
 #include "stages/filters/event_filter.hpp"
 #include "stages/noise_rate.hpp"
 #include "stages/support_counts.hpp"
@@ -52,6 +56,14 @@ struct Denoiser::Impl {
   // so that no shard or thread count can change it. Used only by the producer (under `producer`).
   std::unique_ptr<NoiseRateEstimator> noise_rate;
   std::unique_ptr<SupportCounter> support_counts;
+  float rate_before_chunk = 0;  // the rate after the last event of the chunk before
+  // A model with an adaptive operating point: the producer places the probes (stream order), the
+  // serial deliver node decides at the threshold they set (in order, under no lock of its own).
+  std::optional<OperatingPointParams> operating_point;
+  std::unique_ptr<AdaptiveThreshold> adaptive;
+  std::uint64_t valid_seen = 0;
+  std::int64_t last_probe_t = 0;
+  bool probed = false;
 
   tbb::task_arena arena;
   std::unique_ptr<flow::graph> graph;
@@ -112,6 +124,12 @@ struct Denoiser::Impl {
       if (spec.calibration) noise_rate = std::make_unique<NoiseRateEstimator>(config.geometry, spec.calibration->rate);
       if (spec.calibration && spec.calibration->support.windows() > 0)
         support_counts = std::make_unique<SupportCounter>(config.geometry, spec.calibration->support);
+      // A threshold the caller sets is a fixed one.
+      if (spec.operating_point && config.threshold < 0) {
+        operating_point = spec.operating_point;
+        const float p = std::clamp(threshold, 1e-6f, 1.f - 1e-6f);
+        adaptive = std::make_unique<AdaptiveThreshold>(*operating_point, std::log(p / (1.f - p)));
+      }
     }
     arena.execute([&] { build_graph(); });
     if (config.mode == Mode::batch && config.batch_size > 1)
@@ -143,7 +161,12 @@ struct Denoiser::Impl {
             p.resize(batch.graphs.size);
             model->score(batch.graphs, p.data());
             for (std::size_t j = 0; j < batch.index.size(); ++j) {
-              Decision& d = part->chunk->decisions[batch.index[j]];
+              const std::uint32_t at = batch.index[j];
+              if (at & ShardBatches::kProbe) {
+                part->chunk->probe_scores[at & ~ShardBatches::kProbe] = p[j];
+                continue;
+              }
+              Decision& d = part->chunk->decisions[at];
               d.score = p[j];
               d.keep = p[j] >= threshold;
             }
@@ -170,7 +193,24 @@ struct Denoiser::Impl {
     flow::make_edge(flow::output_port<0>(*collect), *output_order);
   }
 
+  // The chunk's decisions at the stream's operating point, its probes counted where they fall.
+  void decide_adaptively(WorkChunk& c) {
+    const auto logit = [](float p) { return std::log(p) - std::log1p(-p); };  // +-inf at 0 and 1: the threshold clamps
+    std::size_t j = 0;
+    for (std::size_t i = 0; i < c.events.size(); ++i) {
+      for (; j < c.probes.size() && c.probes[j].before <= i; ++j) adaptive->probe(logit(c.probe_scores[j]), c.probes[j].weight_us);
+      Decision& d = c.decisions[i];
+      if (!d.valid) continue;
+      const float z = logit(d.score), cut = adaptive->cut();
+      d.keep = adaptive->decide(z, c.events[i].t);
+      // The score whose 0.5 is the decision: p(real) against this stream's operating point.
+      d.score = 1.f / (1.f + std::exp(cut - std::clamp(z, -AdaptiveThreshold::kLogitRange, AdaptiveThreshold::kLogitRange)));
+    }
+    for (; j < c.probes.size(); ++j) adaptive->probe(logit(c.probe_scores[j]), c.probes[j].weight_us);
+  }
+
   void finish(const WorkChunkPtr& c) {
+    if (adaptive) decide_adaptively(*c);
     std::uint64_t k = 0;
     for (const Decision& d : c->decisions) k += d.keep;
     kept += k;
@@ -192,13 +232,26 @@ struct Denoiser::Impl {
     if (!pending || pending->events.empty()) return;
     WorkChunkPtr c = std::move(pending);
     pending.reset();
+    if (operating_point) place_probes(*c);
     if (noise_rate) {
       c->noise_rate.resize(c->events.size());
       noise_rate->estimate(c->events, c->noise_rate);
+      for (const auto& p : c->probes) c->probe_noise_rate.push_back(p.before > 0 ? c->noise_rate[p.before - 1] : rate_before_chunk);
+      rate_before_chunk = c->noise_rate.back();
     }
     if (support_counts) {
-      c->support_counts.resize(c->events.size() * support_counts->windows());
-      support_counts->count(c->events, c->support_counts);
+      const std::size_t windows = support_counts->windows();
+      c->support_counts.resize(c->events.size() * windows);
+      c->probe_support_counts.resize(c->probes.size() * windows);
+      // The events between probes in one call each; a probe's counts just before the event it precedes.
+      std::size_t from = 0;
+      for (std::size_t j = 0; j <= c->probes.size(); ++j) {
+        const std::size_t to = j < c->probes.size() ? c->probes[j].before : c->events.size();
+        support_counts->count(std::span<const Event>(c->events).subspan(from, to - from),
+                              std::span<std::uint8_t>(c->support_counts).subspan(from * windows, (to - from) * windows));
+        if (j < c->probes.size()) support_counts->count_probe(c->probes[j].at, std::span<std::uint8_t>(c->probe_support_counts).subspan(j * windows, windows));
+        from = to;
+      }
     }
     // Sequential mode runs each event through the graph on this thread, with nothing to hand
     // off; so does a denoiser with no worker threads.
@@ -221,6 +274,20 @@ struct Denoiser::Impl {
       entry->try_put(c);
       graph->release_wait();
     });
+  }
+
+  // A probe before every probe_every-th valid event, placed by its position in the stream.
+  void place_probes(WorkChunk& c) {
+    for (std::size_t i = 0; i < c.events.size(); ++i) {
+      if (!c.decisions[i].valid) continue;
+      const std::int64_t t = c.events[i].t;
+      if (valid_seen++ % operating_point->probe_every != 0) continue;
+      const float weight = probed ? static_cast<float>(t - last_probe_t) : 0.f;
+      c.probes.push_back({probe_at(valid_seen - 1, t, config.geometry), static_cast<std::uint32_t>(i), weight});
+      last_probe_t = t;
+      probed = true;
+    }
+    c.probe_scores.assign(c.probes.size(), 0.f);
   }
 
   void push(std::span<const Event> events) {

@@ -42,26 +42,49 @@ ShardBatchesPtr ShardStage::process(const WorkChunkPtr& chunk) {
     seen += role != kNone;
     owned += role == kOwner;
   }
+  const auto& probes = chunk->probes;
+  for (const auto& p : probes) owned += layout_.owner(p.at.x) == shard_;
+  const std::size_t windows = chunk->support_counts.size() / std::max<std::size_t>(1, events.size());
+  // The next graph's slot: a new batch when the last is full, sized for this shard's share of the
+  // chunk (batch storage is zeroed, and with several shards most of a whole chunk's worth would
+  // be zeroed for nothing).
+  const auto next_slot = [&]() -> GraphBatch& {
+    if (!batch || batch->graphs.size == batch_size_) {
+      batch = &out->batches.emplace_back();
+      batch->graphs.reset(window_.N_max, std::min(batch_size_, owned), windows);
+      owned -= std::min(batch_size_, owned);
+    }
+    return batch->graphs;
+  };
+  // A probe is queried where it falls in the stream: after the events before it, never inserted.
+  std::size_t next_probe = 0;
+  const auto probes_before = [&](std::size_t limit) {
+    for (; next_probe < probes.size() && probes[next_probe].before <= limit; ++next_probe) {
+      const auto& p = probes[next_probe];
+      if (layout_.owner(p.at.x) != shard_) continue;
+      GraphBatch& g = next_slot();
+      index_.query(p.at, scratch_);
+      builder_.append(g, p.at, scratch_);
+      if (!chunk->probe_noise_rate.empty()) g.noise_rate[g.size - 1] = chunk->probe_noise_rate[next_probe];
+      for (std::size_t d = 0; d < g.support_windows; ++d) g.support_counts[d * g.capacity + g.size - 1] = chunk->probe_support_counts[next_probe * windows + d];
+      batch->index.push_back(static_cast<std::uint32_t>(next_probe) | ShardBatches::kProbe);
+    }
+  };
   for (std::size_t k = 0; k < seen; ++k) {
     const std::uint32_t i = selected_[k] & ~kOwned;
     const Event& e = events[i];
+    probes_before(i);
     if (selected_[k] & kOwned) {
-      if (!batch || batch->graphs.size == batch_size_) {
-        // Sized for this shard's share of the chunk: batch storage is zeroed, and with several
-        // shards most of a whole chunk's worth would be zeroed for nothing.
-        batch = &out->batches.emplace_back();
-        batch->graphs.reset(window_.N_max, std::min(batch_size_, owned), chunk->support_counts.size() / std::max<std::size_t>(1, events.size()));
-        owned -= std::min(batch_size_, owned);
-      }
+      GraphBatch& g = next_slot();
       index_.query(e, scratch_);
-      builder_.append(batch->graphs, e, scratch_);
-      GraphBatch& g = batch->graphs;
+      builder_.append(g, e, scratch_);
       if (!chunk->noise_rate.empty()) g.noise_rate[g.size - 1] = chunk->noise_rate[i];
       for (std::size_t d = 0; d < g.support_windows; ++d) g.support_counts[d * g.capacity + g.size - 1] = chunk->support_counts[i * g.support_windows + d];
       batch->index.push_back(i);
     }
     index_.insert(e);
   }
+  probes_before(events.size());
   return out;
 }
 

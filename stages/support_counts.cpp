@@ -46,17 +46,35 @@ void SupportCounter::count(std::span<const Event> events, std::span<std::uint8_t
     const auto now = static_cast<std::int32_t>(e.t - base_us_);
     auto& grid = last_[e.p & 1];
     const std::size_t at = static_cast<std::size_t>(e.y + radius_) * stride_ + static_cast<std::size_t>(e.x + radius_);
-    // Each neighbour's age against every window at once, as one vector of 16 lanes (the unused
-    // windows 0, which no age is below): a broadcast, a compare and a subtract per neighbour,
-    // where auto-vectorisation gathered across neighbours instead and was four times slower.
-    Lanes within{};
-    for (const std::ptrdiff_t offset : offsets_) {
-      const std::int32_t age = now - grid[static_cast<std::size_t>(static_cast<std::ptrdiff_t>(at) + offset)];
-      within -= Lanes{} + age < windows_;  // true is -1 in a vector comparison
-    }
+    const Lanes within = support_at(grid, at, now);
     for (std::size_t d = 0; d < D; ++d) out[d] = static_cast<std::uint8_t>(within[d]);
     grid[at] = now;
   }
+}
+
+SupportCounter::Lanes SupportCounter::support_at(const std::vector<std::int32_t>& grid, std::size_t at, std::int32_t now) const {
+  // Each neighbour's age against every window at once, as one vector of 16 lanes (the unused
+  // windows 0, which no age is below): a broadcast, a compare and a subtract per neighbour,
+  // where auto-vectorisation gathered across neighbours instead and was four times slower.
+  Lanes within{};
+  for (const std::ptrdiff_t offset : offsets_) {
+    const std::int32_t age = now - grid[static_cast<std::size_t>(static_cast<std::ptrdiff_t>(at) + offset)];
+    within -= Lanes{} + age < windows_;  // true is -1 in a vector comparison
+  }
+  return within;
+}
+
+void SupportCounter::count_probe(const Event& e, std::span<std::uint8_t> out) const {
+  const std::size_t D = window_count_;
+  if (out.size() < D) throw std::invalid_argument("support counts: the output is shorter than the windows");
+  std::fill(out.begin(), out.begin() + static_cast<std::ptrdiff_t>(D), std::uint8_t{0});
+  // Before the first event nothing has fired; a probe never moves the base, so a time past the
+  // rebase horizon is read as the horizon (every window is shorter than it).
+  if (!based_ || !geometry_.contains(e.x, e.y)) return;
+  const auto now = static_cast<std::int32_t>(std::min<std::int64_t>(e.t - base_us_, kRebaseAfterUs - 1));
+  const std::size_t at = static_cast<std::size_t>(e.y + radius_) * stride_ + static_cast<std::size_t>(e.x + radius_);
+  const Lanes within = support_at(last_[e.p & 1], at, now);
+  for (std::size_t d = 0; d < D; ++d) out[d] = static_cast<std::uint8_t>(within[d]);
 }
 
 // Times are 32-bit offsets from base_us_, so that both grids of a 346x260 sensor stay in L2; the

@@ -23,6 +23,8 @@ class SupportCounter {
   // The counts of each event of `events` (the stream's next events, in time order): those of
   // event i at counts[i * windows + d], window d as in the params.
   void count(std::span<const Event> events, std::span<std::uint8_t> counts);
+  // The counts an event `e` would get now, without recording it (a probe; out: windows() values).
+  void count_probe(const Event& e, std::span<std::uint8_t> out) const;
   std::size_t windows() const { return window_count_; }
 
  private:
@@ -37,6 +39,8 @@ class SupportCounter {
   std::size_t stride_;
   std::vector<std::ptrdiff_t> offsets_;  // the square around a pixel, the pixel itself left out
   void rebase(std::int64_t t);
+  // Each window's count around grid cell `at` at time `now` (relative to the base).
+  Lanes support_at(const std::vector<std::int32_t>& grid, std::size_t at, std::int32_t now) const;
   std::vector<std::int32_t> last_[2];  // microseconds after base_us_
   std::int64_t base_us_ = 0;
   bool based_ = false;

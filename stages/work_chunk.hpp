@@ -27,13 +27,27 @@ struct WorkChunk {
   // Per event, its support counts when the calibration has count terms (stages/support_counts.hpp):
   // event i's at [i * windows + d]; else empty.
   std::vector<std::uint8_t> support_counts;
+
+  // For a model with an adaptive operating point (stages/adaptive_threshold.hpp): probes, virtual
+  // events queried just before events[before] and never recorded, with their noise rates and
+  // support counts in the events' layout, and their scores once inferred.
+  struct Probe {
+    Event at;
+    std::uint32_t before;
+    float weight_us;  // the stream time since the probe before it
+  };
+  std::vector<Probe> probes;
+  std::vector<float> probe_noise_rate;
+  std::vector<std::uint8_t> probe_support_counts;
+  std::vector<float> probe_scores;
 };
 using WorkChunkPtr = std::shared_ptr<WorkChunk>;
 
 // One shard's graphs for one chunk: batches of at most B events, each graph tagged with its
-// event's index in the chunk.
+// event's index in the chunk, or with kProbe and its probe's index.
 struct ShardBatches {
   WorkChunkPtr chunk;
+  static constexpr std::uint32_t kProbe = 1u << 31;
   struct Batch {
     GraphBatch graphs;
     std::vector<std::uint32_t> index;

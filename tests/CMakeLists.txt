@@ -26,6 +26,7 @@ add_executable(evdenoise_tests
   stages/graph_sampling_test.cpp
   stages/noise_rate_test.cpp
   stages/support_counts_test.cpp
+  stages/adaptive_threshold_test.cpp
   stages/metrics_test.cpp
   stages/filters_test.cpp
   pipeline/denoiser_test.cpp

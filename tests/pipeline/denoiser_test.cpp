@@ -13,7 +13,10 @@
 
 #include "io/reader.hpp"
 #include "pipeline/denoiser.hpp"
+#include "stages/adaptive_threshold.hpp"
 #include "stages/graph_sampling.hpp"
+#include "stages/noise_rate.hpp"
+#include "stages/support_counts.hpp"
 #include "stages/filters/event_filter.hpp"
 #include "stages/graph_builder.hpp"
 #include "tests/stages/brute_force.hpp"
@@ -173,6 +176,88 @@ TEST_P(CalibratedDenoiser, IsTheSameForEverySettingAndAsItsStoredSamples) {
 
 INSTANTIATE_TEST_SUITE_P(Denoiser, CalibratedDenoiser, ::testing::Bool(),
                          [](const ::testing::TestParamInfo<bool>& info) { return info.param ? "RateAndSupportCounts" : "RateAlone"; });
+
+// An adaptive operating point: probes are placed, measured and scored as the stream would have
+// them, and every decision is the one a serial replay of the threshold over the events' and
+// probes' scores gives, the same for every setting.
+TEST(Denoiser, AdaptiveOperatingPointIsAReplayOfItsProbesForEverySetting) {
+  const Geometry g{48, 32};
+  const auto events = test::crowded_stream(g, 3000, 23);
+  ModelSpec spec;
+  spec.T_us = 4000;
+  spec.polarity = true;
+  NoiseCalibration calibration;
+  calibration.w = {1.1, -0.5, -0.1, 0.3};
+  calibration.rate = {300, 5000};
+  calibration.support = {2, {1000, 10000}};
+  calibration.table.resize(2 * 2 * 25);
+  for (std::size_t i = 0; i < calibration.table.size(); ++i) calibration.table[i] = 0.04 * static_cast<double>(i % 13) - 0.2;
+  const OperatingPointParams op{4, 20'000, 16, 32};
+  const GnnTransformer fixed = GnnTransformer::random(spec, 9).with_calibration(calibration);
+  auto adaptive = std::make_shared<const GnnTransformer>(fixed.with_operating_point(op));
+  DenoiserConfig plain;
+  plain.geometry = g;
+  const auto raw = run(std::make_shared<const GnnTransformer>(fixed), events, plain, 97);  // the events' own scores
+  // The probes, by hand: before every 4th event, at its time, measured on the events before it.
+  const Window w{spec.L, spec.T_us, spec.N_max};
+  NoiseRateEstimator rate(g, calibration.rate);
+  std::vector<float> rates(events.size());
+  rate.estimate(events, rates);
+  SupportCounter counter(g, calibration.support);
+  std::vector<std::uint8_t> counts(2), probe_counts(2);
+  const float threshold = adaptive->spec().threshold;
+  AdaptiveThreshold replay(op, std::log(threshold / (1.f - threshold)));
+  const auto logit = [](float p) { return std::log(p) - std::log1p(-p); };
+  std::int64_t last_probe = 0;
+  std::size_t probes = 0;
+  std::vector<Decision> expected(events.size());
+  for (std::size_t i = 0; i < events.size(); ++i) {
+    if (i % op.probe_every == 0) {
+      const Event at = probe_at(i, events[i].t, g);
+      std::vector<Event> before(events.begin(), events.begin() + static_cast<std::ptrdiff_t>(i));
+      before.push_back(at);
+      counter.count_probe(at, probe_counts);
+      GraphBatch b;
+      b.reset(w.N_max, 1, 2);
+      GraphBuilder(w).append(b, at, test::brute_force_neighbours(before, i, w));
+      b.noise_rate[0] = i > 0 ? rates[i - 1] : 0.f;
+      for (std::size_t d = 0; d < 2; ++d) b.support_counts[d * b.capacity] = probe_counts[d];
+      float p = 0;
+      fixed.score(b, &p);
+      replay.probe(logit(p), probes++ ? static_cast<float>(events[i].t - last_probe) : 0.f);
+      last_probe = events[i].t;
+    }
+    counter.count(std::span<const Event>(&events[i], 1), counts);
+    const float z = logit(raw[i].score), cut = replay.cut();
+    expected[i].keep = replay.decide(z, events[i].t);
+    expected[i].score = 1.f / (1.f + std::exp(cut - std::clamp(z, -AdaptiveThreshold::kLogitRange, AdaptiveThreshold::kLogitRange)));
+  }
+  std::size_t changed = 0;  // decisions the operating point moved away from the fixed threshold
+  for (std::size_t i = 0; i < events.size(); ++i) changed += expected[i].keep != raw[i].keep;
+  EXPECT_GT(changed, 0u);
+  EXPECT_NE(replay.cut(), std::log(threshold / (1.f - threshold)));
+  for (const auto& [mode, batch, threads, shards] : {std::tuple{Mode::batch, std::size_t{256}, 2, 0}, std::tuple{Mode::batch, std::size_t{5}, 2, 3},
+                                                     std::tuple{Mode::batch, std::size_t{1}, 1, 1}, std::tuple{Mode::sequential, std::size_t{1}, 2, 1}}) {
+    DenoiserConfig c;
+    c.geometry = g;
+    c.mode = mode;
+    c.batch_size = batch;
+    c.threads = threads;
+    c.shards = shards;
+    c.tile_width = 8;
+    const auto decisions = run(adaptive, events, c, 61);
+    ASSERT_EQ(decisions.size(), events.size());
+    for (std::size_t i = 0; i < events.size(); ++i) {
+      ASSERT_EQ(decisions[i].keep, expected[i].keep) << "batch " << batch << " threads " << threads << " shards " << shards << " event " << i;
+      ASSERT_EQ(decisions[i].score, expected[i].score) << "batch " << batch << " threads " << threads << " shards " << shards << " event " << i;
+    }
+  }
+  // A threshold the caller sets is fixed: no probes, the model's plain decisions.
+  DenoiserConfig given = plain;
+  given.threshold = threshold;
+  const auto at_given = run(adaptive, events, given, 97);
+  for (std::size_t i = 0; i < events.size(); ++i) ASSERT_EQ(at_given[i].score, raw[i].score);
+}
 
 TEST(Denoiser, CallbackDeliversInInputOrderAndCountsInvalidEvents) {
   const Geometry g{20, 20};

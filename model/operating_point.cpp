@@ -1,0 +1,51 @@
+#include "model/operating_point.hpp"
+
+#include <algorithm>
+#include <stdexcept>
+
+namespace evd {
+
+namespace {
+
+std::uint64_t parse_positive(const std::map<std::string, std::string>& meta, const std::string& key) {
+  const auto it = meta.find(key);
+  if (it == meta.end()) throw std::invalid_argument("metadata '" + key + "' is missing (the model has an adaptive operating point)");
+  std::size_t used = 0;
+  long long v = 0;
+  try {
+    v = std::stoll(it->second, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != it->second.size() || v < 1 || v > (1LL << 40)) throw std::invalid_argument("metadata '" + key + "' = '" + it->second + "' is not a positive integer");
+  return static_cast<std::uint64_t>(v);
+}
+
+}  // namespace
+
+const std::vector<std::string>& OperatingPointParams::metadata_keys() {
+  static const std::vector<std::string> keys{"operating_point", "probe_every", "probe_horizon_us", "probe_min", "probe_update_every"};
+  return keys;
+}
+
+void OperatingPointParams::to_metadata(std::map<std::string, std::string>& meta) const {
+  meta["operating_point"] = "adaptive";
+  meta["probe_every"] = std::to_string(probe_every);
+  meta["probe_horizon_us"] = std::to_string(horizon_us);
+  meta["probe_min"] = std::to_string(min_probes);
+  meta["probe_update_every"] = std::to_string(update_every);
+}
+
+std::optional<OperatingPointParams> OperatingPointParams::from_metadata(const std::map<std::string, std::string>& meta) {
+  const auto it = meta.find("operating_point");
+  if (it == meta.end() || it->second == "fixed") return std::nullopt;
+  if (it->second != "adaptive") throw std::invalid_argument("metadata 'operating_point' = '" + it->second + "' is not 'fixed' or 'adaptive'");
+  OperatingPointParams p;
+  p.probe_every = static_cast<std::uint32_t>(std::min<std::uint64_t>(parse_positive(meta, "probe_every"), 1u << 20));
+  p.horizon_us = static_cast<std::int64_t>(parse_positive(meta, "probe_horizon_us"));
+  p.min_probes = static_cast<std::uint32_t>(std::min<std::uint64_t>(parse_positive(meta, "probe_min"), 1u << 30));
+  p.update_every = static_cast<std::uint32_t>(std::min<std::uint64_t>(parse_positive(meta, "probe_update_every"), 1u << 30));
+  return p;
+}
+
+}  // namespace evd

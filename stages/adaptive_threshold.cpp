@@ -1,0 +1,80 @@
+#include "stages/adaptive_threshold.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace evd {
+
+namespace {
+
+std::uint64_t splitmix64(std::uint64_t x) {
+  x += 0x9e3779b97f4a7c15ULL;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+  return x ^ (x >> 31);
+}
+
+}  // namespace
+
+Event probe_at(std::uint64_t position, std::int64_t t, const Geometry& geometry) {
+  const std::uint64_t h = splitmix64(position);
+  const auto width = static_cast<std::uint64_t>(geometry.width), height = static_cast<std::uint64_t>(geometry.height);
+  const std::uint64_t pixel = (h >> 1) % (width * height);
+  return Event{t, static_cast<std::int16_t>(pixel % width), static_cast<std::int16_t>(pixel / width), static_cast<std::uint8_t>(h & 1)};
+}
+
+AdaptiveThreshold::AdaptiveThreshold(const OperatingPointParams& params, float fixed_logit)
+    : params_(params), cut_(fixed_logit) {
+  if (params.probe_every < 1 || params.horizon_us < 1 || params.update_every < 1)
+    throw std::invalid_argument("operating point: probe_every, horizon and update_every must be positive");
+}
+
+int AdaptiveThreshold::bin_of(float logit) {
+  const float x = (std::clamp(logit, -kLogitRange, kLogitRange) + kLogitRange) * (kBins / (2 * kLogitRange));
+  return std::min(kBins - 1, static_cast<int>(x));
+}
+
+bool AdaptiveThreshold::decide(float logit, std::int64_t t) {
+  if (!started_) {
+    last_update_t_ = t;
+    started_ = true;
+  }
+  const bool keep = logit >= cut_;
+  events_[static_cast<std::size_t>(bin_of(logit))] += 1.0;
+  if (++since_update_ >= params_.update_every) update(t);
+  return keep;
+}
+
+void AdaptiveThreshold::probe(float logit, double weight_us) {
+  probes_[static_cast<std::size_t>(bin_of(logit))] += weight_us;
+  ++probes_seen_;
+}
+
+void AdaptiveThreshold::update(std::int64_t t) {
+  since_update_ = 0;
+  const double decay = std::exp(-static_cast<double>(t - last_update_t_) / static_cast<double>(params_.horizon_us));
+  last_update_t_ = t;
+  double events_total = 0, probes_total = 0;
+  for (int b = 0; b < kBins; ++b) {
+    events_[static_cast<std::size_t>(b)] *= decay;
+    probes_[static_cast<std::size_t>(b)] *= decay;
+    events_total += events_[static_cast<std::size_t>(b)];
+    probes_total += probes_[static_cast<std::size_t>(b)];
+  }
+  if (probes_seen_ < params_.min_probes || !(events_total > 0) || !(probes_total > 0)) return;
+  // The cut at the lower edge of bin b removes bins below b: the share of noise removed, minus
+  // the share of all events removed, is what the balanced accuracy grows with.
+  double below_probes = 0, below_events = 0, best = 0;
+  int best_bin = 0;
+  for (int b = 1; b <= kBins; ++b) {
+    below_probes += probes_[static_cast<std::size_t>(b - 1)];
+    below_events += events_[static_cast<std::size_t>(b - 1)];
+    const double gain = below_probes / probes_total - below_events / events_total;
+    if (gain > best) best = gain, best_bin = b;
+  }
+  // Bin b starts at -range + b * width; a cut of kBins removes everything but the clamped top.
+  cut_ = -kLogitRange + static_cast<float>(best_bin) * (2 * kLogitRange / kBins);
+}
+
+}  // namespace evd

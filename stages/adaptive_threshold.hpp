@@ -1,0 +1,64 @@
+// Beyond the paper: a decision threshold that every stream sets for itself, without labels.
+//
+// A fixed threshold on p(real) carries poorly to a sensor, a scene density or a noise level the
+// model never saw. But the scores that noise gets on *this* stream can be measured on it: noise
+// events (shot, leak, hot) come at places and times that have nothing to do with the scene, so
+// (Poisson arrivals see time averages) a noise event's view of the past is that of a random pixel
+// at a random time. The pipeline therefore scores probes, virtual events at random pixels that
+// are measured and scored like events but never recorded, one every `probe_every` events. Each
+// probe weighs the stream time since the one before it, so that their mixture is uniform in
+// time, as noise is.
+//
+// With F_n the distribution of the probes' scores (noise) and F the events' (a mixture of noise
+// and signal), the balanced accuracy of a cut c (keep score >= c) is
+// (1 + (F_n(c) - F(c)) / share of signal) / 2: the cut that maximises F_n(c) - F(c) maximises
+// the balanced accuracy, whatever the share of signal, which need not be known. Both
+// distributions are histograms of the logit that forget with a time constant; the cut is
+// recomputed every `update_every` events, in stream order, so that it does not depend on how the
+// stream is cut into chunks, batches, shards or threads. Until `min_probes` probes have been seen
+// the model's own threshold applies.
+//
+// Promises: decide() and probe() must be fed in stream order; the same sequence gives the same
+// decisions. A probe's place follows from its position in the stream alone (probe_at).
+#pragma once
+
+#include <array>
+#include <cstdint>
+
+#include "io/event.hpp"
+#include "model/operating_point.hpp"
+
+namespace evd {
+
+// Where the probe before the event at stream position `position` (counted over valid events)
+// goes, at time t: a pixel and a polarity drawn from the position alone.
+Event probe_at(std::uint64_t position, std::int64_t t, const Geometry& geometry);
+
+class AdaptiveThreshold {
+ public:
+  static constexpr int kBins = 256;
+  static constexpr float kLogitRange = 16.f;  // logits are clamped to +-16; a bin is 1/8 wide
+
+  // `fixed_logit`: the model's own threshold, as a logit, until enough probes have come.
+  AdaptiveThreshold(const OperatingPointParams& params, float fixed_logit);
+
+  // The next event of the stream, with the model's logit: whether it is kept; then it counts.
+  bool decide(float logit, std::int64_t t);
+  // The next probe, standing for `weight_us` of stream time.
+  void probe(float logit, double weight_us);
+  float cut() const { return cut_; }  // the current threshold, as a logit
+
+ private:
+  static int bin_of(float logit);
+  void update(std::int64_t t);
+
+  OperatingPointParams params_;
+  float cut_;
+  std::array<double, kBins> events_{}, probes_{};
+  std::uint64_t probes_seen_ = 0;
+  std::uint32_t since_update_ = 0;
+  std::int64_t last_update_t_ = 0;
+  bool started_ = false;
+};
+
+}  // namespace evd

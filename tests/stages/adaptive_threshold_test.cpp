@@ -1,0 +1,109 @@
+// The adaptive operating point (stages/adaptive_threshold.hpp): the cut it settles on is where the
+// balanced accuracy is best, whatever the share of signal; the model's own threshold until enough
+// probes came; probes placed by stream position alone; the model file's settings round trip.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <set>
+
+#include "model/gnn_transformer.hpp"
+#include "stages/adaptive_threshold.hpp"
+
+namespace evd {
+namespace {
+
+// Noise logits N(-2, 1), signal N(+2, 1): the best cut for balanced accuracy is 0 (the densities
+// cross there), for any share of signal; the probes see noise alone.
+TEST(AdaptiveThreshold, SettlesWhereNoiseAndSignalDensitiesCrossWhateverTheSignalShare) {
+  for (const double signal_share : {0.05, 0.3, 0.9}) {
+    OperatingPointParams params;
+    params.probe_every = 4;
+    params.min_probes = 100;
+    AdaptiveThreshold threshold(params, 3.f);
+    std::mt19937_64 rng(7);
+    std::normal_distribution<float> noise(-2.f, 1.f), signal(2.f, 1.f);
+    std::bernoulli_distribution is_signal(signal_share);
+    std::int64_t t = 0;
+    EXPECT_EQ(threshold.cut(), 3.f);
+    for (int i = 0; i < 200'000; ++i) {
+      t += 5;
+      if (i % 4 == 0) threshold.probe(noise(rng), 20.0);
+      threshold.decide(is_signal(rng) ? signal(rng) : noise(rng), t);
+    }
+    EXPECT_NEAR(threshold.cut(), 0.f, 0.5f) << "signal share " << signal_share;
+  }
+}
+
+TEST(AdaptiveThreshold, KeepsTheModelsThresholdUntilEnoughProbesCame) {
+  OperatingPointParams params;
+  params.min_probes = 1000;
+  params.update_every = 10;
+  AdaptiveThreshold threshold(params, 0.7f);
+  for (int i = 0; i < 500; ++i) {
+    threshold.probe(-5.f, 1.0);
+    EXPECT_EQ(threshold.decide(0.69f, i), false);
+    EXPECT_EQ(threshold.decide(0.71f, i), true);
+  }
+  EXPECT_EQ(threshold.cut(), 0.7f);
+  EXPECT_THROW(AdaptiveThreshold(OperatingPointParams{0, 1, 1, 1}, 0.f), std::invalid_argument);
+}
+
+// Probes weigh the time they stand for: a burst of probes crowded into a short time counts as
+// little as that time, so noise that is uniform in time is what the probes describe.
+TEST(AdaptiveThreshold, ProbesWeighTheStreamTimeTheyStandFor) {
+  OperatingPointParams params;
+  params.min_probes = 10;
+  params.update_every = 100;
+  params.horizon_us = 1'000'000'000;
+  AdaptiveThreshold threshold(params, 0.f);
+  // Noise at -3 for most of the time, a burst of many probes at +1 in a short time: the probes'
+  // mixture is mostly -3, so events at +1 are signal-like and events at -3 noise-like.
+  for (int i = 0; i < 100; ++i) threshold.probe(-3.f, 1000.0);
+  for (int i = 0; i < 1000; ++i) threshold.probe(1.f, 0.1);
+  for (int i = 0; i < 1000; ++i) threshold.decide(i % 2 ? 1.f : -3.f, i);
+  EXPECT_GT(threshold.cut(), -3.f);
+  EXPECT_LE(threshold.cut(), 1.f);
+}
+
+TEST(AdaptiveThreshold, ProbesArePlacedByPositionAloneAndCoverTheSensor) {
+  const Geometry g{40, 30};
+  std::set<int> pixels;
+  int on = 0;
+  for (std::uint64_t k = 0; k < 20'000; ++k) {
+    const Event a = probe_at(k, 123, g), b = probe_at(k, 123, g);
+    ASSERT_EQ(a, b);
+    ASSERT_TRUE(g.contains(a.x, a.y));
+    EXPECT_EQ(a.t, 123);
+    pixels.insert(a.y * g.width + a.x);
+    on += a.p;
+  }
+  EXPECT_EQ(pixels.size(), 1200u);  // 20,000 draws over 1,200 pixels miss none
+  EXPECT_NEAR(on, 10'000, 500);
+  EXPECT_NE(probe_at(1, 0, g), probe_at(2, 0, g));
+}
+
+TEST(AdaptiveThreshold, ModelFilesCarryTheOperatingPoint) {
+  ModelSpec spec;
+  OperatingPointParams params{8, 250'000, 64, 128};
+  spec.operating_point = params;
+  const GnnTransformer model = GnnTransformer::random(spec, 3);
+  ASSERT_TRUE(model.spec().operating_point);
+  EXPECT_EQ(*model.spec().operating_point, params);
+  EXPECT_NE(model.spec().name().find("adaptive operating point"), std::string::npos);
+  EXPECT_FALSE(model.with_operating_point(std::nullopt).spec().operating_point);
+  EXPECT_EQ(model.with_operating_point(std::nullopt).with_operating_point(params).spec().operating_point, params);
+  auto meta = model.tensors().metadata;
+  EXPECT_EQ(meta.at("operating_point"), "adaptive");
+  for (const auto& [key, bad] : std::vector<std::pair<std::string, std::string>>{{"operating_point", "sometimes"}, {"probe_every", "0"}, {"probe_horizon_us", "x"}}) {
+    auto broken = meta;
+    broken[key] = bad;
+    EXPECT_THROW(OperatingPointParams::from_metadata(broken), std::invalid_argument) << key << " = " << bad;
+  }
+  meta.erase("probe_min");
+  EXPECT_THROW(OperatingPointParams::from_metadata(meta), std::invalid_argument);
+  EXPECT_FALSE(OperatingPointParams::from_metadata({{"operating_point", "fixed"}}));
+}
+
+}  // namespace
+}  // namespace evd
