@@ -23,7 +23,7 @@
 #          [--tune "REC..."] [--test "REC..."] [--tag NAME]
 #   REC: a path under ../shared/data, optionally :WxH for a file without geometry.
 #   Defaults: tune on the recordings training may use (DAVIS346 demo-01 and AEStream's davis, the
-#   Prophesee EVT 2.0 and EVT 3.0 samples, the ROS bag's EVT 3.0 payload), test on the test-only
+#   Prophesee EVT 2.0 and EVT 3.0 samples), test on the test-only
 #   ones (DOMEL Seq01/02/04 from a DAVIS346C, Tonic's DVXplorer 320x240, the eDVS128, Prophesee's
 #   sparklers). `--test` with training recordings gives a validation run for choosing settings
 #   (a recording scored is then left out of its own tuning). `--tag NAME` writes the scored
@@ -36,7 +36,9 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 out=out/generalization
 model=data/models/default.safetensors
-tune="emlb-demo-davis346/demo-01.aedat4 aestream-davis346/davis.aedat4 prophesee-expelliarmus/evt2_sample.raw prophesee-expelliarmus/evt3_sample.raw ros-event-camera-codecs/test_data_evt3_trigger.evt3-payload.bin:1280x720"
+# Not the ROS bag's EVT 3.0 payload: it is the sensor's background activity almost alone (every
+# method scores it near chance, AUC 0.53-0.60), so its "real" events would tune filters to noise.
+tune="emlb-demo-davis346/demo-01.aedat4 aestream-davis346/davis.aedat4 prophesee-expelliarmus/evt2_sample.raw prophesee-expelliarmus/evt3_sample.raw"
 test="domel-ems-gtnn/DOMEL_Seq01.mat:346x260 domel-ems-gtnn/DOMEL_Seq02.mat:346x260 domel-ems-gtnn/DOMEL_Seq04.mat:346x260 tonic-dvxplorer/sample.aedat4 edvs128-aedat2/DVS128-2017-03-21-short.aedat prophesee-expelliarmus/sparklers.raw"
 positional=()
 tag=""

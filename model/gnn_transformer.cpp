@@ -47,6 +47,16 @@ std::string ModelSpec::name() const {
          (calibration && calibration->support.windows() > 0 ? " with support counts" : "") + (operating_point ? ", adaptive operating point" : "");
 }
 
+MeasureSpec ModelSpec::measures() const {
+  MeasureSpec m;
+  if (calibration) {
+    m.noise_rate = true;
+    m.rate = calibration->rate;
+    m.support = calibration->support;
+  }
+  return m;
+}
+
 std::map<std::string, std::vector<std::int64_t>> expected_tensors(const ModelSpec& spec) {
   const std::int64_t k = spec.width();
   std::map<std::string, std::vector<std::int64_t>> m;

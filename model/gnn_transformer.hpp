@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "model/graph_batch.hpp"
+#include "model/measure_spec.hpp"
 #include "model/noise_calibration.hpp"
 #include "model/operating_point.hpp"
 #include "model/safetensors.hpp"
@@ -45,6 +46,7 @@ struct ModelSpec {
   std::map<std::string, std::string> extra_metadata;  // what trained it, etc.
 
   int inputs() const { return quantities + (polarity ? 1 : 0); }  // k: quantities per node
+  MeasureSpec measures() const;  // what it reads beside its graph
   int width() const { return embedding > 0 ? embedding : inputs(); }  // features of h and the transformer
   // "7Q, 2 layers" (+ ", polarity") (+ ", width 16") (+ ", noise-calibrated" (+ " with support counts")) (+ ", adaptive operating point")
   std::string name() const;

@@ -34,6 +34,9 @@ struct GraphBatch {
   // read only by models calibrated with count terms, empty for the others.
   std::size_t support_windows = 0;
   std::vector<std::uint8_t> support_counts;
+  // Per event: the stream's event rate (Hz/pixel), and its pixel's activity and its neighbours'
+  // mean (stages/pixel_activity.hpp); read only by models that take them.
+  std::vector<float> event_rate, activity_own, activity_around;
 
   void reset(int n_max, std::size_t cap, std::size_t windows = 0) {
     max_nodes = n_max;
@@ -45,6 +48,9 @@ struct GraphBatch {
     ft.assign(fx.size(), 0.f);
     fp.assign(fx.size(), 0.f);
     noise_rate.assign(capacity, 0.f);
+    event_rate.assign(capacity, 0.f);
+    activity_own.assign(capacity, 0.f);
+    activity_around.assign(capacity, 0.f);
     support_windows = windows;
     support_counts.assign(capacity * windows, 0);
   }

@@ -22,9 +22,8 @@
 
 #include "stages/adaptive_threshold.hpp"
 #include "stages/filters/event_filter.hpp"
-#include "stages/noise_rate.hpp"
-#include "stages/support_counts.hpp"
 #include "stages/shard_stage.hpp"
+#include "stages/stream_measures.hpp"
 
 namespace evd {
 
@@ -54,9 +53,7 @@ struct Denoiser::Impl {
   std::vector<std::unique_ptr<ShardStage>> shards;
   // A noise-calibrated model's input, measured here, in stream order before the chunk is split,
   // so that no shard or thread count can change it. Used only by the producer (under `producer`).
-  std::unique_ptr<NoiseRateEstimator> noise_rate;
-  std::unique_ptr<SupportCounter> support_counts;
-  float rate_before_chunk = 0;  // the rate after the last event of the chunk before
+  std::unique_ptr<StreamMeter> meter;
   // A model with an adaptive operating point: the producer places the probes (stream order), the
   // serial deliver node decides at the threshold they set (in order, under no lock of its own).
   std::optional<OperatingPointParams> operating_point;
@@ -121,9 +118,7 @@ struct Denoiser::Impl {
       const std::size_t graph_batch = config.mode == Mode::sequential ? 1 : config.batch_size;
       for (int s = 0; s < shard_count; ++s)
         shards.push_back(std::make_unique<ShardStage>(config.geometry, window, layout, s, graph_batch));
-      if (spec.calibration) noise_rate = std::make_unique<NoiseRateEstimator>(config.geometry, spec.calibration->rate);
-      if (spec.calibration && spec.calibration->support.windows() > 0)
-        support_counts = std::make_unique<SupportCounter>(config.geometry, spec.calibration->support);
+      if (spec.measures().any()) meter = std::make_unique<StreamMeter>(config.geometry, spec.measures());
       // A threshold the caller sets is a fixed one.
       if (spec.operating_point && config.threshold < 0) {
         operating_point = spec.operating_point;
@@ -233,26 +228,7 @@ struct Denoiser::Impl {
     WorkChunkPtr c = std::move(pending);
     pending.reset();
     if (operating_point) place_probes(*c);
-    if (noise_rate) {
-      c->noise_rate.resize(c->events.size());
-      noise_rate->estimate(c->events, c->noise_rate);
-      for (const auto& p : c->probes) c->probe_noise_rate.push_back(p.before > 0 ? c->noise_rate[p.before - 1] : rate_before_chunk);
-      rate_before_chunk = c->noise_rate.back();
-    }
-    if (support_counts) {
-      const std::size_t windows = support_counts->windows();
-      c->support_counts.resize(c->events.size() * windows);
-      c->probe_support_counts.resize(c->probes.size() * windows);
-      // The events between probes in one call each; a probe's counts just before the event it precedes.
-      std::size_t from = 0;
-      for (std::size_t j = 0; j <= c->probes.size(); ++j) {
-        const std::size_t to = j < c->probes.size() ? c->probes[j].before : c->events.size();
-        support_counts->count(std::span<const Event>(c->events).subspan(from, to - from),
-                              std::span<std::uint8_t>(c->support_counts).subspan(from * windows, (to - from) * windows));
-        if (j < c->probes.size()) support_counts->count_probe(c->probes[j].at, std::span<std::uint8_t>(c->probe_support_counts).subspan(j * windows, windows));
-        from = to;
-      }
-    }
+    if (meter) meter->measure(c->events, c->probes, c->measures, c->probe_measures);
     // Sequential mode runs each event through the graph on this thread, with nothing to hand
     // off; so does a denoiser with no worker threads.
     if (config.mode == Mode::sequential || workers == 0) {

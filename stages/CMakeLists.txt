@@ -1,7 +1,7 @@
 # stages/: the nodes of the dataflow (sources, index, graph builder, inference, filters, sinks).
 add_library(evdenoise_stages STATIC
   synthetic_scene.cpp noise_injection.cpp dvs_simulator.cpp kogtl.cpp graph_sampling.cpp metrics.cpp
-  neighbourhood_index.cpp graph_builder.cpp shard_stage.cpp noise_rate.cpp support_counts.cpp adaptive_threshold.cpp
+  neighbourhood_index.cpp graph_builder.cpp shard_stage.cpp noise_rate.cpp support_counts.cpp adaptive_threshold.cpp probe.cpp pixel_activity.cpp stream_measures.cpp event_measures.cpp
   filters/event_filter.cpp filters/neighbour_support.cpp filters/subsampled.cpp filters/khodamoradi.cpp
   filters/density.cpp filters/own_pixel.cpp)
 target_link_libraries(evdenoise_stages PUBLIC evdenoise_io evdenoise_model PRIVATE ${OpenCV_IMGPROC_LIBRARIES} nanoflann::nanoflann)

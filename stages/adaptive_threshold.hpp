@@ -19,20 +19,16 @@
 // the model's own threshold applies.
 //
 // Promises: decide() and probe() must be fed in stream order; the same sequence gives the same
-// decisions. A probe's place follows from its position in the stream alone (probe_at).
+// decisions.
 #pragma once
 
 #include <array>
 #include <cstdint>
 
-#include "io/event.hpp"
 #include "model/operating_point.hpp"
+#include "stages/probe.hpp"
 
 namespace evd {
-
-// Where the probe before the event at stream position `position` (counted over valid events)
-// goes, at time t: a pixel and a polarity drawn from the position alone.
-Event probe_at(std::uint64_t position, std::int64_t t, const Geometry& geometry);
 
 class AdaptiveThreshold {
  public:

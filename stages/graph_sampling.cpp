@@ -5,8 +5,7 @@
 #include <stdexcept>
 
 #include "stages/graph_builder.hpp"
-#include "stages/noise_rate.hpp"
-#include "stages/support_counts.hpp"
+#include "stages/stream_measures.hpp"
 
 namespace evd {
 
@@ -39,12 +38,14 @@ void append_graph_samples(EventReader& reader, const std::vector<std::uint64_t>&
   if (out.support_windows_us != support.windows_us || (support.windows() > 0 && out.support_radius != support.radius))
     throw std::invalid_argument("graph samples: the support counts are taken differently from the file's");
   const std::size_t windows = support.windows();
-  std::unique_ptr<SupportCounter> counter;
-  if (windows > 0) counter = std::make_unique<SupportCounter>(reader.geometry(), support);
-  std::vector<std::uint8_t> counts, chosen_counts;
+  MeasureSpec spec;
+  spec.noise_rate = true;
+  spec.rate = rate;
+  spec.support = support;
+  StreamMeter meter(reader.geometry(), spec);
+  EventMeasures measures, unused;
+  std::vector<std::uint8_t> chosen_counts;
   NeighbourhoodIndex index(reader.geometry(), window);
-  NoiseRateEstimator noise(reader.geometry(), rate);
-  std::vector<float> rates;
   const GraphBuilder builder(window);
   GraphBatch batch;
   batch.reset(window.N_max, chosen.size());
@@ -56,21 +57,16 @@ void append_graph_samples(EventReader& reader, const std::vector<std::uint64_t>&
   std::size_t next = 0;
   while (next < chosen.size() && reader.read(chunk)) {
     if (!chunk.has_labels()) throw std::invalid_argument("graph samples need a labelled stream");
-    rates.resize(chunk.size());
-    noise.estimate(chunk.events, rates);
-    if (counter) {
-      counts.resize(chunk.size() * windows);
-      counter->count(chunk.events, counts);
-    }
+    meter.measure(chunk.events, {}, measures, unused);
     for (std::size_t i = 0; i < chunk.size(); ++i, ++position) {
       const Event& e = chunk.events[i];
       if (next < chosen.size() && chosen[next] == position) {
         index.query(e, neighbours);
         builder.append(batch, e, neighbours);
         labels.push_back(chunk.labels[i]);
-        chosen_rates.push_back(rates[i]);
-        chosen_counts.insert(chosen_counts.end(), counts.begin() + static_cast<std::ptrdiff_t>(i * windows),
-                             counts.begin() + static_cast<std::ptrdiff_t>((i + 1) * windows));
+        chosen_rates.push_back(measures.noise_rate[i]);
+        chosen_counts.insert(chosen_counts.end(), measures.support_counts.begin() + static_cast<std::ptrdiff_t>(i * windows),
+                             measures.support_counts.begin() + static_cast<std::ptrdiff_t>((i + 1) * windows));
         ++next;
       }
       index.insert(e);

@@ -44,7 +44,7 @@ ShardBatchesPtr ShardStage::process(const WorkChunkPtr& chunk) {
   }
   const auto& probes = chunk->probes;
   for (const auto& p : probes) owned += layout_.owner(p.at.x) == shard_;
-  const std::size_t windows = chunk->support_counts.size() / std::max<std::size_t>(1, events.size());
+  const std::size_t windows = chunk->measures.support_counts.size() / std::max<std::size_t>(1, events.size());
   // The next graph's slot: a new batch when the last is full, sized for this shard's share of the
   // chunk (batch storage is zeroed, and with several shards most of a whole chunk's worth would
   // be zeroed for nothing).
@@ -65,8 +65,7 @@ ShardBatchesPtr ShardStage::process(const WorkChunkPtr& chunk) {
       GraphBatch& g = next_slot();
       index_.query(p.at, scratch_);
       builder_.append(g, p.at, scratch_);
-      if (!chunk->probe_noise_rate.empty()) g.noise_rate[g.size - 1] = chunk->probe_noise_rate[next_probe];
-      for (std::size_t d = 0; d < g.support_windows; ++d) g.support_counts[d * g.capacity + g.size - 1] = chunk->probe_support_counts[next_probe * windows + d];
+      copy_measures(chunk->probe_measures, next_probe, g, g.size - 1);
       batch->index.push_back(static_cast<std::uint32_t>(next_probe) | ShardBatches::kProbe);
     }
   };
@@ -78,8 +77,7 @@ ShardBatchesPtr ShardStage::process(const WorkChunkPtr& chunk) {
       GraphBatch& g = next_slot();
       index_.query(e, scratch_);
       builder_.append(g, e, scratch_);
-      if (!chunk->noise_rate.empty()) g.noise_rate[g.size - 1] = chunk->noise_rate[i];
-      for (std::size_t d = 0; d < g.support_windows; ++d) g.support_counts[d * g.capacity + g.size - 1] = chunk->support_counts[i * g.support_windows + d];
+      copy_measures(chunk->measures, i, g, g.size - 1);
       batch->index.push_back(i);
     }
     index_.insert(e);

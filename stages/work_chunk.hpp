@@ -8,6 +8,8 @@
 
 #include "io/event.hpp"
 #include "model/graph_batch.hpp"
+#include "stages/probe.hpp"
+#include "stages/event_measures.hpp"
 
 namespace evd {
 
@@ -23,22 +25,12 @@ struct WorkChunk {
   std::vector<Event> events;
   std::vector<Decision> decisions;  // filled by the shards' inference, one per event
   std::vector<std::int64_t> enqueued_ns;  // per event, when it entered the pipeline (for latency)
-  std::vector<float> noise_rate;  // per event, for a noise-calibrated model (stages/noise_rate.hpp); else empty
-  // Per event, its support counts when the calibration has count terms (stages/support_counts.hpp):
-  // event i's at [i * windows + d]; else empty.
-  std::vector<std::uint8_t> support_counts;
-
-  // For a model with an adaptive operating point (stages/adaptive_threshold.hpp): probes, virtual
-  // events queried just before events[before] and never recorded, with their noise rates and
-  // support counts in the events' layout, and their scores once inferred.
-  struct Probe {
-    Event at;
-    std::uint32_t before;
-    float weight_us;  // the stream time since the probe before it
-  };
+  // Per event, what the model reads beside its graph (stages/stream_measures.hpp); else empty.
+  EventMeasures measures;
+  // For a model with an adaptive operating point (stages/adaptive_threshold.hpp): probes, with
+  // their measures in the events' layout, and their scores once inferred.
   std::vector<Probe> probes;
-  std::vector<float> probe_noise_rate;
-  std::vector<std::uint8_t> probe_support_counts;
+  EventMeasures probe_measures;
   std::vector<float> probe_scores;
 };
 using WorkChunkPtr = std::shared_ptr<WorkChunk>;

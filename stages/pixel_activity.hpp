@@ -1,0 +1,45 @@
+// How busy an event's own pixel has been against its neighbours, over a long window: the mark of
+// a hot pixel, which fires far more often than the pixels around it for as long as it is watched,
+// where an edge passing fires a pixel and its neighbours alike. Per event: `own`, the events its
+// pixel had in the current and the previous bin of `bin_us` before it, and `around`, the mean of
+// that count over its 8 neighbours (those inside the sensor). Counted over the whole sensor in
+// stream order, like the noise rate and the support counts.
+//
+// Promises: an event's values depend on the events before it in stream order and on nothing after
+// it; a probe (measure_probe) reads without counting. Events outside the geometry get 0 and
+// change nothing.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "io/event.hpp"
+
+namespace evd {
+
+class PixelActivity {
+ public:
+  static constexpr std::int64_t kDefaultBinUs = std::int64_t{1} << 17;  // 131 ms: a window of 131-262 ms
+
+  // Throws std::invalid_argument for an unknown geometry or a bin that is not positive.
+  explicit PixelActivity(const Geometry& geometry, std::int64_t bin_us = kDefaultBinUs);
+  // own[i] and around[i] for each event of `events` (the stream's next events, in time order).
+  void measure(std::span<const Event> events, std::span<float> own, std::span<float> around);
+  // The values an event `e` would get now, without counting it.
+  void measure_probe(const Event& e, float& own, float& around) const;
+
+ private:
+  struct Cell {
+    std::int64_t bin = -2;  // the bin `current` counts; older than any
+    std::uint32_t current = 0, previous = 0;
+  };
+  std::uint32_t count_at(const Cell& c, std::int64_t bin) const;  // events in bins `bin` - 1 and `bin`
+  void values(int x, int y, std::int64_t bin, float& own, float& around) const;
+
+  Geometry geometry_;
+  std::int64_t bin_us_;
+  std::vector<Cell> cells_;
+};
+
+}  // namespace evd
