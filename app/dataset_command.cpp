@@ -24,6 +24,7 @@ Runner add_dataset_command(CLI::App& app) {
     Window window;
     NoiseRateParams noise;
     SupportCountParams support = SupportCountParams::standard();
+    std::int64_t activity_bin_us = std::int64_t{1} << 17;
     ReaderFlags reader;
   };
   auto a = std::make_shared<Args>();
@@ -46,6 +47,9 @@ Runner add_dataset_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--support-windows-us", a->support.windows_us, "support counts: their windows, ascending, 1 to 16 of them")
       ->expected(1, 16)
+      ->capture_default_str();
+  cmd->add_option("--activity-bin-us", a->activity_bin_us, "pixel activity: events of a pixel and its neighbours counted over two bins of this length")
+      ->check(CLI::Range(std::int64_t{1}, std::int64_t{1} << 40))
       ->capture_default_str();
   a->reader.add_to(*cmd);
   return [a]() {
@@ -75,7 +79,7 @@ Runner add_dataset_command(CLI::App& app) {
         std::fprintf(stderr, "warning: %s has only %zu events of its smaller class; took as many of each\n", path.c_str(), chosen.size() / 2);
       auto reader = open_reader(path, a->reader.options());
       append_graph_samples(*reader, chosen, a->window, static_cast<std::uint16_t>(s), a->train, scene_seed, samples, a->noise,
-                           a->support.radius > 0 ? a->support : SupportCountParams{});
+                           a->support.radius > 0 ? a->support : SupportCountParams{}, a->activity_bin_us);
       samples.scenes.push_back({path, tag});
       std::printf("scene %zu %s%s%s: %zu events, %zu sampled (half real)\n", s, path.c_str(), tag.empty() ? "" : " @", tag.c_str(),
                   labels.size(), chosen.size());

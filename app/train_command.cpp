@@ -35,6 +35,8 @@ Runner add_train_command(CLI::App& app) {
   struct Args {
     std::string data, out;
     TrainConfig config;
+    bool stream_inputs = false, adaptive = false;
+    int stream_hidden = 16;
   };
   auto a = std::make_shared<Args>();
   cmd->add_option("--data", a->data, "graph samples from `evdenoise dataset build`")->required();
@@ -45,6 +47,10 @@ Runner add_train_command(CLI::App& app) {
   cmd->add_option("--width", a->config.spec.embedding, "features of the graph signature and the transformer: 16 or 32 (0: k, the paper's; beyond the paper)")
       ->check(CLI::IsMember({0, 16, 32}))
       ->capture_default_str();
+  cmd->add_flag("--stream-inputs", a->stream_inputs,
+                "also the stream context as inputs: noise and event rate, support counts, pixel activity, as the samples carry them (beyond the paper)");
+  cmd->add_option("--stream-hidden", a->stream_hidden, "units of the two layers the stream inputs pass")->check(CLI::Range(1, 64))->capture_default_str();
+  cmd->add_flag("--adaptive", a->adaptive, "the model file decides at an adaptive operating point (default settings; beyond the paper)");
   cmd->add_flag("--weigh-tags", a->config.weigh_tags, "every scene tag (light level, noise rate) weighs the same in the loss, however many samples carry it");
   cmd->add_option("--epochs", a->config.epochs, "at most this many passes over the train split")->check(CLI::Range(1, 100000))->capture_default_str();
   cmd->add_option("--batch", a->config.batch, "samples per step")->check(CLI::Range(1, 1 << 20))->capture_default_str();
@@ -55,6 +61,18 @@ Runner add_train_command(CLI::App& app) {
   cmd->add_option("--threads", a->config.threads, "libtorch threads (the result depends on it)")->check(CLI::Range(1, 256))->capture_default_str();
   return [a]() {
     const GraphSamples samples = read_graph_samples(a->data);
+    if (a->stream_inputs) {
+      if (samples.noise_rate.empty() || samples.event_rate.empty() || samples.activity.empty() || samples.support_windows_us.empty())
+        throw CLI::ValidationError("--stream-inputs", a->data + " lacks rates, activity or support counts (rebuild it with `evdenoise dataset build`)");
+      StreamInputSpec in;
+      in.hidden = a->stream_hidden;
+      in.measures.noise_rate = in.measures.event_rate = true;
+      in.measures.rate = {samples.noise_support_us, samples.noise_window_us};
+      in.measures.support = {samples.support_radius, samples.support_windows_us};
+      in.measures.activity_bin_us = samples.activity_bin_us;
+      a->config.spec.stream_inputs = in;
+    }
+    if (a->adaptive) a->config.spec.operating_point = OperatingPointParams{};
     std::size_t train = 0;
     for (const auto s : samples.split) train += s == 0;
     std::printf("data        %s: %zu samples (%zu train, %zu test), %zu scenes, L %d, T %lld us, N_max %d\n", a->data.c_str(), samples.size(), train,
@@ -65,6 +83,7 @@ Runner add_train_command(CLI::App& app) {
     const std::string command = "evdenoise train --data " + a->data + " --quantities " + std::to_string(a->config.spec.quantities) + " --layers " +
                                 std::to_string(a->config.spec.layers) + (a->config.spec.polarity ? " --polarity" : "") +
                                 (a->config.spec.embedding > 0 ? " --width " + std::to_string(a->config.spec.embedding) : "") +
+                                (a->stream_inputs ? " --stream-inputs --stream-hidden " + std::to_string(a->stream_hidden) : "") + (a->adaptive ? " --adaptive" : "") +
                                 (a->config.weigh_tags ? " --weigh-tags" : "") + " --epochs " + std::to_string(a->config.epochs) + " --batch " +
                                 std::to_string(a->config.batch) + " --lr " + std::to_string(a->config.learning_rate) + " --seed " +
                                 std::to_string(a->config.seed) + " --patience " + std::to_string(a->config.patience) + " --dropout " +

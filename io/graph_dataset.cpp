@@ -109,7 +109,8 @@ void write_graph_samples(const std::string& path, const GraphSamples& s) {
   const auto k = static_cast<hsize_t>(s.N_max);
   if (s.x.size() != n * k || s.y.size() != n * k || s.t.size() != n * k || s.label.size() != n || s.split.size() != n ||
       s.scene.size() != n || s.event_index.size() != n || (!s.p.empty() && s.p.size() != n * k) ||
-      (!s.noise_rate.empty() && s.noise_rate.size() != n) || s.support_counts.size() != n * s.support_windows_us.size())
+      (!s.noise_rate.empty() && s.noise_rate.size() != n) || s.support_counts.size() != n * s.support_windows_us.size() ||
+      (!s.event_rate.empty() && s.event_rate.size() != n) || (!s.activity.empty() && s.activity.size() != 2 * n))
     throw FormatError(path, 0, "graph samples of inconsistent sizes");
   Id file(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
   if (!file.ok()) throw FormatError(path, 0, "cannot create the HDF5 file");
@@ -135,6 +136,11 @@ void write_graph_samples(const std::string& path, const GraphSamples& s) {
     write_array(path, group.get(), "support_counts", H5T_NATIVE_UINT8, s.support_counts, n, d);
     write_array(path, group.get(), "support_windows_us", H5T_NATIVE_INT64, s.support_windows_us, d, 0);
     write_int_attribute(group.get(), "support_radius", s.support_radius);
+  }
+  if (!s.event_rate.empty()) write_array(path, group.get(), "event_rate", H5T_NATIVE_FLOAT, s.event_rate, n, 0);
+  if (!s.activity.empty()) {
+    write_array(path, group.get(), "activity", H5T_NATIVE_FLOAT, s.activity, n, 2);
+    write_int_attribute(group.get(), "activity_bin_us", s.activity_bin_us);
   }
   write_int_attribute(group.get(), "L", s.L);
   write_int_attribute(group.get(), "T_us", s.T_us);
@@ -188,6 +194,12 @@ GraphSamples read_graph_samples(const std::string& path) {
     s.support_windows_us = read_array<std::int64_t>(path, group.get(), "support_windows_us", H5T_NATIVE_INT64, d, 0);
     s.support_counts = read_array<std::uint8_t>(path, group.get(), "support_counts", H5T_NATIVE_UINT8, n, d);
     s.support_radius = static_cast<int>(read_int_attribute(path, group.get(), "support_radius"));
+  }
+  if (H5Lexists(group.get(), "event_rate", H5P_DEFAULT) > 0) s.event_rate = read_array<float>(path, group.get(), "event_rate", H5T_NATIVE_FLOAT, n, 0);
+  if (H5Lexists(group.get(), "activity", H5P_DEFAULT) > 0) {
+    s.activity = read_array<float>(path, group.get(), "activity", H5T_NATIVE_FLOAT, n, 2);
+    s.activity_bin_us = read_int_attribute(path, group.get(), "activity_bin_us");
+    if (s.activity_bin_us < 1) throw FormatError(path, 0, "attribute activity_bin_us must be positive");
   }
   Id a(H5Aopen(group.get(), "scenes", H5P_DEFAULT), H5Aclose);
   if (!a.ok()) throw FormatError(path, 0, "no attribute /samples scenes");

@@ -15,9 +15,14 @@
 //   /samples/support_counts              uint8   [n, D]      the event's support counts, D windows
 //                                                            (stages/support_counts.hpp; absent in older files)
 //   /samples/support_windows_us          int64   [D]         those windows
+//   /samples/event_rate                  float32 [n]         the stream's rate of all events then,
+//                                                            over the noise rate's window (absent in older files)
+//   /samples/activity                    float32 [n, 2]      the event's pixel activity and its
+//                                                            neighbours' mean (stages/pixel_activity.hpp;
+//                                                            absent in older files)
 //   attributes of /samples: L, T_us, N_max (int64), scenes (JSON text: [{"path", "tag"}, ...]),
 //   with noise_rate: noise_support_us, noise_window_us (int64), how it was measured; with
-//   support_counts: support_radius (int64)
+//   support_counts: support_radius (int64); with activity: activity_bin_us (int64)
 #pragma once
 
 #include <cstdint>
@@ -41,6 +46,9 @@ struct GraphSamples {
   std::vector<std::uint8_t> support_counts;  // sample i, window d at [i * support_windows_us.size() + d]; may be empty
   int support_radius = 0;                    // how they were counted
   std::vector<std::int64_t> support_windows_us;
+  std::vector<float> event_rate;  // per sample; empty when the file has none
+  std::vector<float> activity;    // sample i: own at [2 i], around at [2 i + 1]; may be empty
+  std::int64_t activity_bin_us = 0;
   struct Scene {
     std::string path, tag;
   };

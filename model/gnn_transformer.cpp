@@ -43,13 +43,16 @@ int parse_int(const std::map<std::string, std::string>& meta, const std::string&
 
 std::string ModelSpec::name() const {
   return std::to_string(quantities) + "Q, " + std::to_string(layers) + " layer" + (layers == 1 ? "" : "s") + (polarity ? ", polarity" : "") +
-         (embedding > 0 ? ", width " + std::to_string(embedding) : "") + (calibration ? ", noise-calibrated" : "") +
+         (embedding > 0 ? ", width " + std::to_string(embedding) : "") + (stream_inputs ? ", stream inputs" : "") + (calibration ? ", noise-calibrated" : "") +
          (calibration && calibration->support.windows() > 0 ? " with support counts" : "") + (operating_point ? ", adaptive operating point" : "");
 }
 
 MeasureSpec ModelSpec::measures() const {
   MeasureSpec m;
+  if (stream_inputs) m = stream_inputs->measures;
   if (calibration) {
+    if (stream_inputs && (m.rate != calibration->rate || (calibration->support.windows() > 0 && m.support != calibration->support)))
+      throw std::invalid_argument("a calibration measured otherwise than the model's stream inputs");
     m.noise_rate = true;
     m.rate = calibration->rate;
     m.support = calibration->support;
@@ -61,7 +64,12 @@ std::map<std::string, std::vector<std::int64_t>> expected_tensors(const ModelSpe
   const std::int64_t k = spec.width();
   std::map<std::string, std::vector<std::int64_t>> m;
   add_linear(m, "eventconv.linear", k, spec.inputs());
-  add_linear(m, "classifier", 2, k);
+  const std::int64_t hidden = spec.stream_inputs ? spec.stream_inputs->hidden : 0;
+  add_linear(m, "classifier", 2, k + hidden);
+  if (spec.stream_inputs) {
+    add_linear(m, "stream_inputs.linear1", hidden, spec.stream_inputs->features());
+    add_linear(m, "stream_inputs.linear2", hidden, hidden);
+  }
   if (spec.layers == 0) return m;
   add_linear(m, "target", k, k);
   for (int i = 0; i < spec.layers; ++i) {
@@ -125,17 +133,20 @@ void GnnTransformer::build_from_tensors(const std::string& origin) {
   try {
     spec_.calibration = NoiseCalibration::from_metadata(meta);
     spec_.operating_point = OperatingPointParams::from_metadata(meta);
+    spec_.stream_inputs = StreamInputSpec::from_metadata(meta);
+    if (spec_.calibration && spec_.stream_inputs) (void)spec_.measures();  // the two must agree on how they are measured
   } catch (const std::invalid_argument& e) {
     throw ModelError(origin + ": " + e.what());
   }
   static const char* const kSpecKeys[] = {"quantities", "layers", "L", "T_us", "N_max", "threshold", "polarity", "width"};
   const auto& calibration_keys = NoiseCalibration::metadata_keys();
   const auto& operating_keys = OperatingPointParams::metadata_keys();
+  const auto& stream_keys = StreamInputSpec::metadata_keys();
+  const auto listed = [](const std::vector<std::string>& keys, const std::string& key) { return std::find(keys.begin(), keys.end(), key) != keys.end(); };
   spec_.extra_metadata.clear();
   for (const auto& [key, value] : meta)
-    if (std::find(std::begin(kSpecKeys), std::end(kSpecKeys), key) == std::end(kSpecKeys) &&
-        std::find(calibration_keys.begin(), calibration_keys.end(), key) == calibration_keys.end() &&
-        std::find(operating_keys.begin(), operating_keys.end(), key) == operating_keys.end())
+    if (std::find(std::begin(kSpecKeys), std::end(kSpecKeys), key) == std::end(kSpecKeys) && !listed(calibration_keys, key) &&
+        !listed(operating_keys, key) && !listed(stream_keys, key))
       spec_.extra_metadata[key] = value;
   support_table_.clear();
   if (spec_.calibration) support_table_.assign(spec_.calibration->table.begin(), spec_.calibration->table.end());
@@ -181,6 +192,10 @@ void GnnTransformer::build_from_tensors(const std::string& origin) {
   };
   eventconv_ = linear("eventconv.linear");
   classifier_ = linear("classifier");
+  if (spec_.stream_inputs) {
+    stream1_ = linear("stream_inputs.linear1");
+    stream2_ = linear("stream_inputs.linear2");
+  }
   encoder_.clear();
   decoder_.clear();
   if (spec_.layers == 0) return;
@@ -228,6 +243,7 @@ GnnTransformer GnnTransformer::random(const ModelSpec& spec, std::uint64_t seed)
   if (spec.embedding > 0) file.metadata["width"] = std::to_string(spec.embedding);
   if (spec.calibration) spec.calibration->to_metadata(file.metadata);
   if (spec.operating_point) spec.operating_point->to_metadata(file.metadata);
+  if (spec.stream_inputs) spec.stream_inputs->to_metadata(file.metadata);
   for (const auto& [k, v] : spec.extra_metadata) file.metadata[k] = v;
   return from_tensors(file, "random model");
 }
@@ -381,6 +397,7 @@ __attribute__((flatten)) void GnnTransformer::score_tiles(const GraphBatch& batc
     }
     Tile<2> logits;
     affine<E, 2>(classifier_.w, classifier_.b, out, logits);
+    if (spec_.stream_inputs) add_stream_inputs(batch, first, logits);
     if (trace)
       for (std::size_t e = 0; e < valid; ++e)
         for (std::size_t i = 0; i < 2; ++i) trace->logits[2 * (first + e) + i] = logits[i][static_cast<Eigen::Index>(e)];
@@ -411,11 +428,42 @@ __attribute__((flatten)) void GnnTransformer::score_tiles(const GraphBatch& batc
   }
 }
 
+// The stream inputs' contribution to the logits of one tile: their features through two ReLU
+// layers, into the classifier's columns after the transformer's.
+void GnnTransformer::add_stream_inputs(const GraphBatch& batch, std::size_t first, std::array<Eigen::Array<float, GraphBatch::kTile, 1>, 2>& logits) const {
+  using L = Eigen::Array<float, GraphBatch::kTile, 1>;
+  const StreamInputSpec& in = *spec_.stream_inputs;
+  const auto lane = [&](const std::vector<float>& v) { return L(Eigen::Map<const L>(v.data() + first)); };
+  std::vector<L> counts(in.measures.support.windows());
+  for (std::size_t d = 0; d < counts.size(); ++d)
+    for (std::size_t e = 0; e < GraphBatch::kTile; ++e)
+      counts[d][static_cast<Eigen::Index>(e)] = static_cast<float>(batch.support_counts[d * batch.capacity + first + e]);
+  std::vector<L> features;
+  stream_features<L>(in, lane(batch.noise_rate).max(0.f), lane(batch.event_rate).max(0.f), counts, lane(batch.activity_own).max(0.f),
+                     lane(batch.activity_around).max(0.f), features);
+  const auto layer = [](const Affine& f, const std::vector<L>& x) {
+    std::vector<L> y(static_cast<std::size_t>(f.w.rows()));
+    for (Eigen::Index i = 0; i < f.w.rows(); ++i) {
+      L acc = L::Constant(f.b[i]);
+      for (Eigen::Index j = 0; j < f.w.cols(); ++j) acc += f.w(i, j) * x[static_cast<std::size_t>(j)];
+      y[static_cast<std::size_t>(i)] = acc.max(0.f);
+    }
+    return y;
+  };
+  const std::vector<L> hidden = layer(stream2_, layer(stream1_, features));
+  const Eigen::Index width = classifier_.w.cols() - static_cast<Eigen::Index>(hidden.size());
+  for (std::size_t k = 0; k < 2; ++k)
+    for (std::size_t h = 0; h < hidden.size(); ++h) logits[k] += classifier_.w(static_cast<Eigen::Index>(k), width + static_cast<Eigen::Index>(h)) * hidden[h];
+}
+
 void GnnTransformer::score(const GraphBatch& batch, float* p_real, Trace* trace) const {
   if (batch.size == 0) return;
   if (batch.capacity % GraphBatch::kTile != 0 || batch.max_nodes != spec_.N_max)
     throw std::invalid_argument("score: a batch of " + std::to_string(batch.max_nodes) + " nodes per graph for a model of " + std::to_string(spec_.N_max));
-  if (spec_.calibration && batch.support_windows != spec_.calibration->support.windows())
+  if (spec_.stream_inputs && batch.support_windows != spec_.stream_inputs->measures.support.windows())
+    throw std::invalid_argument("score: a batch with " + std::to_string(batch.support_windows) + " support counts per event for a model whose stream inputs take " +
+                                std::to_string(spec_.stream_inputs->measures.support.windows()));
+  if (spec_.calibration && batch.support_windows != spec_.calibration->support.windows() && !spec_.stream_inputs)
     throw std::invalid_argument("score: a batch with " + std::to_string(batch.support_windows) + " support counts per event for a model calibrated with " +
                                 std::to_string(spec_.calibration->support.windows()));
   if (trace) {

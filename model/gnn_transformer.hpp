@@ -9,6 +9,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <cstdint>
 #include <map>
 #include <optional>
@@ -19,6 +20,7 @@
 #include "model/measure_spec.hpp"
 #include "model/noise_calibration.hpp"
 #include "model/operating_point.hpp"
+#include "model/stream_inputs.hpp"
 #include "model/safetensors.hpp"
 
 namespace evd {
@@ -43,12 +45,17 @@ struct ModelSpec {
   // Beyond the paper: decisions at an operating point each stream sets for itself from scored
   // probes (stages/adaptive_threshold.hpp) instead of at `threshold` (metadata "operating_point").
   std::optional<OperatingPointParams> operating_point;
+  // Beyond the paper: the stream context as inputs the network is trained with
+  // (model/stream_inputs.hpp): its features pass two ReLU layers ("stream_inputs.linear1",
+  // ".linear2") and join the transformer's output at the classifier (then [2, width + hidden]).
+  std::optional<StreamInputSpec> stream_inputs;
   std::map<std::string, std::string> extra_metadata;  // what trained it, etc.
 
   int inputs() const { return quantities + (polarity ? 1 : 0); }  // k: quantities per node
   MeasureSpec measures() const;  // what it reads beside its graph
   int width() const { return embedding > 0 ? embedding : inputs(); }  // features of h and the transformer
-  // "7Q, 2 layers" (+ ", polarity") (+ ", width 16") (+ ", noise-calibrated" (+ " with support counts")) (+ ", adaptive operating point")
+  // "7Q, 2 layers" (+ ", polarity") (+ ", width 16") (+ ", stream inputs") (+ ", noise-calibrated" (+ " with support counts"))
+  // (+ ", adaptive operating point")
   std::string name() const;
 };
 
@@ -97,10 +104,12 @@ class GnnTransformer {
   void score_with_width(const GraphBatch& batch, float* p_real, Trace* trace) const;
   template <int Q, bool P, int E>
   void score_tiles(const GraphBatch& batch, float* p_real, Trace* trace) const;
+  void add_stream_inputs(const GraphBatch& batch, std::size_t first, std::array<Eigen::Array<float, GraphBatch::kTile, 1>, 2>& logits) const;
 
   ModelSpec spec_;
   TensorFile tensors_;
   Affine eventconv_, target_, classifier_;
+  Affine stream1_, stream2_;  // the stream inputs' layers, when the model has them
   std::vector<EncoderLayer> encoder_;
   std::vector<DecoderLayer> decoder_;
   Norm encoder_norm_, decoder_norm_;

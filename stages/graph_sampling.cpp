@@ -24,7 +24,7 @@ std::vector<std::uint64_t> choose_balanced(const std::vector<std::uint8_t>& labe
 
 void append_graph_samples(EventReader& reader, const std::vector<std::uint64_t>& chosen, const Window& window, std::uint16_t scene,
                           double train_fraction, std::uint64_t seed, GraphSamples& out, const NoiseRateParams& rate,
-                          const SupportCountParams& support) {
+                          const SupportCountParams& support, std::int64_t activity_bin_us) {
   if (out.N_max != window.N_max || out.L != window.L || out.T_us != window.T_us)
     throw std::invalid_argument("graph samples: the window differs from the file's");
   if (out.size() == 0) {
@@ -32,16 +32,19 @@ void append_graph_samples(EventReader& reader, const std::vector<std::uint64_t>&
     out.noise_window_us = rate.window_us;
     out.support_radius = support.radius;
     out.support_windows_us = support.windows_us;
+    out.activity_bin_us = activity_bin_us;
   }
+  if (out.activity_bin_us != activity_bin_us) throw std::invalid_argument("graph samples: the pixel activity is binned differently from the file's");
   if (out.noise_support_us != rate.support_us || out.noise_window_us != rate.window_us)
     throw std::invalid_argument("graph samples: the noise rate is measured differently from the file's");
   if (out.support_windows_us != support.windows_us || (support.windows() > 0 && out.support_radius != support.radius))
     throw std::invalid_argument("graph samples: the support counts are taken differently from the file's");
   const std::size_t windows = support.windows();
   MeasureSpec spec;
-  spec.noise_rate = true;
+  spec.noise_rate = spec.event_rate = true;
   spec.rate = rate;
   spec.support = support;
+  spec.activity_bin_us = activity_bin_us;
   StreamMeter meter(reader.geometry(), spec);
   EventMeasures measures, unused;
   std::vector<std::uint8_t> chosen_counts;
@@ -51,7 +54,7 @@ void append_graph_samples(EventReader& reader, const std::vector<std::uint64_t>&
   batch.reset(window.N_max, chosen.size());
   std::vector<Neighbour> neighbours;
   std::vector<std::uint8_t> labels;
-  std::vector<float> chosen_rates;
+  std::vector<float> chosen_rates, chosen_event_rates, chosen_activity;
   EventChunk chunk;
   std::uint64_t position = 0;
   std::size_t next = 0;
@@ -65,6 +68,9 @@ void append_graph_samples(EventReader& reader, const std::vector<std::uint64_t>&
         builder.append(batch, e, neighbours);
         labels.push_back(chunk.labels[i]);
         chosen_rates.push_back(measures.noise_rate[i]);
+        chosen_event_rates.push_back(measures.event_rate[i]);
+        chosen_activity.push_back(measures.activity_own[i]);
+        chosen_activity.push_back(measures.activity_around[i]);
         chosen_counts.insert(chosen_counts.end(), measures.support_counts.begin() + static_cast<std::ptrdiff_t>(i * windows),
                              measures.support_counts.begin() + static_cast<std::ptrdiff_t>((i + 1) * windows));
         ++next;
@@ -100,6 +106,8 @@ void append_graph_samples(EventReader& reader, const std::vector<std::uint64_t>&
     out.noise_rate.push_back(chosen_rates[s]);
   }
   out.support_counts.insert(out.support_counts.end(), chosen_counts.begin(), chosen_counts.end());
+  out.event_rate.insert(out.event_rate.end(), chosen_event_rates.begin(), chosen_event_rates.end());
+  out.activity.insert(out.activity.end(), chosen_activity.begin(), chosen_activity.end());
 }
 
 std::vector<float> score_graph_samples(const GnnTransformer& model, const GraphSamples& samples, std::vector<float>* logit_diff) {
@@ -120,7 +128,15 @@ std::vector<float> score_graph_samples(const GnnTransformer& model, const GraphS
                                       ? "the model is calibrated with support counts and these samples have none (rebuild them with `evdenoise dataset build`)"
                                       : "the samples' support counts are taken over another square or other windows than the model's calibration");
   }
-  const std::size_t windows = spec.calibration ? spec.calibration->support.windows() : 0;
+  if (spec.stream_inputs) {
+    const MeasureSpec& m = spec.stream_inputs->measures;
+    if (samples.noise_rate.empty() || samples.event_rate.empty() || samples.activity.empty() || samples.support_windows_us.empty())
+      throw std::invalid_argument("the model takes stream inputs and these samples lack rates, pixel activity or support counts (rebuild them with `evdenoise dataset build`)");
+    if (samples.noise_support_us != m.rate.support_us || samples.noise_window_us != m.rate.window_us || samples.support_radius != m.support.radius ||
+        samples.support_windows_us != m.support.windows_us || samples.activity_bin_us != m.activity_bin_us)
+      throw std::invalid_argument("the samples' stream measures are taken otherwise (rate, square, windows or activity bins) than the model's stream inputs");
+  }
+  const std::size_t windows = spec.stream_inputs ? spec.stream_inputs->measures.support.windows() : spec.calibration ? spec.calibration->support.windows() : 0;
   constexpr std::size_t kBatch = 4096;
   std::vector<float> p(samples.size());
   GraphBatch batch;
@@ -133,6 +149,11 @@ std::vector<float> score_graph_samples(const GnnTransformer& model, const GraphS
       batch.nodes[e] = samples.nodes[first + e];
       for (std::size_t d = 0; d < windows; ++d) batch.support_counts[d * batch.capacity + e] = samples.support_counts[(first + e) * windows + d];
       if (!samples.noise_rate.empty()) batch.noise_rate[e] = samples.noise_rate[first + e];
+      if (!samples.event_rate.empty()) batch.event_rate[e] = samples.event_rate[first + e];
+      if (!samples.activity.empty()) {
+        batch.activity_own[e] = samples.activity[2 * (first + e)];
+        batch.activity_around[e] = samples.activity[2 * (first + e) + 1];
+      }
       for (std::size_t j = 0; j < N; ++j) {
         batch.x(static_cast<int>(j), e) = samples.x[(first + e) * N + j];
         batch.y(static_cast<int>(j), e) = samples.y[(first + e) * N + j];

@@ -5,8 +5,10 @@
 namespace evd {
 
 GraphTensors GraphTensors::index(const torch::Tensor& rows) const {
-  return {fx.index_select(0, rows), fy.index_select(0, rows), ft.index_select(0, rows), fp.index_select(0, rows),
-          nodes.index_select(0, rows), labels.index_select(0, rows), weights.index_select(0, rows)};
+  return {fx.index_select(0, rows),         fy.index_select(0, rows),      ft.index_select(0, rows),  fp.index_select(0, rows),
+          nodes.index_select(0, rows),      labels.index_select(0, rows),  weights.index_select(0, rows),
+          noise_rate.index_select(0, rows), event_rate.index_select(0, rows), own.index_select(0, rows), around.index_select(0, rows),
+          counts.index_select(0, rows)};
 }
 
 GraphTensors to_tensors(const GraphSamples& s, int split) {
@@ -15,8 +17,13 @@ GraphTensors to_tensors(const GraphSamples& s, int split) {
     if (split < 0 || s.split[i] == split) rows.push_back(static_cast<std::int64_t>(i));
   const auto n = static_cast<std::int64_t>(rows.size());
   const std::int64_t N = s.N_max;
+  const auto D = static_cast<std::int64_t>(s.support_windows_us.size());
   GraphTensors g{torch::empty({n, N}), torch::empty({n, N}), torch::empty({n, N}), torch::zeros({n, N}), torch::empty({n}, torch::kInt64),
-                 torch::empty({n}, torch::kInt64), torch::ones({n})};
+                 torch::empty({n}, torch::kInt64), torch::ones({n}), torch::zeros({n}), torch::zeros({n}), torch::zeros({n}), torch::zeros({n}),
+                 torch::zeros({n, D})};
+  auto rate = g.noise_rate.accessor<float, 1>(), event_rate = g.event_rate.accessor<float, 1>(), own = g.own.accessor<float, 1>(),
+       around = g.around.accessor<float, 1>();
+  auto counts = g.counts.accessor<float, 2>();
   auto fx = g.fx.accessor<float, 2>(), fy = g.fy.accessor<float, 2>(), ft = g.ft.accessor<float, 2>(), fp = g.fp.accessor<float, 2>();
   auto nodes = g.nodes.accessor<std::int64_t, 1>(), labels = g.labels.accessor<std::int64_t, 1>();
   for (std::int64_t r = 0; r < n; ++r) {
@@ -28,6 +35,10 @@ GraphTensors to_tensors(const GraphSamples& s, int split) {
     }
     nodes[r] = s.nodes[i];
     labels[r] = s.label[i];
+    if (!s.noise_rate.empty()) rate[r] = s.noise_rate[i];
+    if (!s.event_rate.empty()) event_rate[r] = s.event_rate[i];
+    if (!s.activity.empty()) own[r] = s.activity[2 * i], around[r] = s.activity[2 * i + 1];
+    for (std::int64_t d = 0; d < D; ++d) counts[r][d] = static_cast<float>(s.support_counts[i * static_cast<std::size_t>(D) + static_cast<std::size_t>(d)]);
   }
   return g;
 }
@@ -40,7 +51,16 @@ TorchGnnTransformerImpl::TorchGnnTransformerImpl(const ModelSpec& spec, double d
   torch::nn::Sequential conv;
   conv->push_back("linear", torch::nn::Linear(spec.inputs(), k));
   eventconv_ = register_module("eventconv", conv);
-  classifier_ = register_module("classifier", torch::nn::Linear(k, 2));
+  const int hidden = spec.stream_inputs ? spec.stream_inputs->hidden : 0;
+  classifier_ = register_module("classifier", torch::nn::Linear(k + hidden, 2));
+  if (spec.stream_inputs) {
+    torch::nn::Sequential in;
+    in->push_back("linear1", torch::nn::Linear(spec.stream_inputs->features(), hidden));
+    in->push_back("relu1", torch::nn::ReLU());
+    in->push_back("linear2", torch::nn::Linear(hidden, hidden));
+    in->push_back("relu2", torch::nn::ReLU());
+    stream_inputs_ = register_module("stream_inputs", in);
+  }
   if (spec.layers > 0) {
     target_ = register_module("target", torch::nn::Linear(k, k));
     transformer_ = register_module(
@@ -86,6 +106,16 @@ torch::Tensor TorchGnnTransformerImpl::forward(const GraphTensors& g) {
     const torch::Tensor src = o.unsqueeze(0);
     o = transformer_->forward(src, target_->forward(o).unsqueeze(0)).squeeze(0);
   }
+  if (spec_.stream_inputs) {
+    if (g.counts.size(1) != static_cast<std::int64_t>(spec_.stream_inputs->measures.support.windows()))
+      throw std::invalid_argument("the samples' support counts have " + std::to_string(g.counts.size(1)) + " windows, the model's stream inputs " +
+                                  std::to_string(spec_.stream_inputs->measures.support.windows()));
+    std::vector<torch::Tensor> counts, features;
+    for (std::int64_t d = 0; d < g.counts.size(1); ++d) counts.push_back(g.counts.select(1, d));
+    stream_features<torch::Tensor>(*spec_.stream_inputs, g.noise_rate.clamp_min(0), g.event_rate.clamp_min(0), counts, g.own.clamp_min(0), g.around.clamp_min(0),
+                                   features);
+    o = torch::cat({o, stream_inputs_->forward(torch::stack(features, 1))}, 1);
+  }
   return classifier_->forward(o);
 }
 
@@ -103,6 +133,8 @@ TensorFile TorchGnnTransformerImpl::export_tensors(const std::map<std::string, s
                    {"N_max", std::to_string(spec_.N_max)}, {"threshold", std::to_string(spec_.threshold)}};
   if (spec_.polarity) file.metadata["polarity"] = "1";
   if (spec_.embedding > 0) file.metadata["width"] = std::to_string(spec_.embedding);
+  if (spec_.stream_inputs) spec_.stream_inputs->to_metadata(file.metadata);
+  if (spec_.operating_point) spec_.operating_point->to_metadata(file.metadata);
   for (const auto& [k, v] : metadata) file.metadata[k] = v;
   return file;
 }

@@ -12,10 +12,12 @@
 namespace evd {
 
 // A batch of graphs as tensors: node features and polarities [B, N_max] (polarity zeros when
-// the samples have none), node counts [B], labels [B], and each sample's weight in a loss [B]
-// (ones unless the trainer sets them).
+// the samples have none), node counts [B], labels [B], each sample's weight in a loss [B] (ones
+// unless the trainer sets them), and the stream measures (noise and event rate, pixel activity and
+// its neighbours' [B], support counts [B, D]; zeros where the samples have none).
 struct GraphTensors {
   torch::Tensor fx, fy, ft, fp, nodes, labels, weights;
+  torch::Tensor noise_rate, event_rate, own, around, counts;
   std::int64_t size() const { return nodes.size(0); }
   GraphTensors index(const torch::Tensor& rows) const;
 };
@@ -41,6 +43,7 @@ class TorchGnnTransformerImpl : public torch::nn::Module {
   ModelSpec spec_;
   torch::nn::Sequential eventconv_{nullptr};  // "eventconv.linear"
   torch::nn::Linear target_{nullptr}, classifier_{nullptr};
+  torch::nn::Sequential stream_inputs_{nullptr};  // "stream_inputs.linear1", ".linear2", each followed by a ReLU
   torch::nn::Transformer transformer_{nullptr};
 };
 TORCH_MODULE(TorchGnnTransformer);

@@ -60,6 +60,15 @@ TrainResult train_model(const GraphSamples& samples, const TrainConfig& config, 
   spec.N_max = samples.N_max;
 
   if (spec.polarity && samples.p.empty()) throw std::invalid_argument("a polarity model needs samples with polarity (an older file: rebuild it)");
+  if (spec.stream_inputs) {
+    if (samples.noise_rate.empty() || samples.event_rate.empty() || samples.activity.empty() || samples.support_windows_us.empty())
+      throw std::invalid_argument("a model with stream inputs needs samples with rates, pixel activity and support counts (rebuild them)");
+    MeasureSpec& m = spec.stream_inputs->measures;  // as the samples were measured
+    m.noise_rate = m.event_rate = true;
+    m.rate = {samples.noise_support_us, samples.noise_window_us};
+    m.support = {samples.support_radius, samples.support_windows_us};
+    m.activity_bin_us = samples.activity_bin_us;
+  }
   GraphTensors train_split = to_tensors(samples, 0);
   if (config.weigh_tags) train_split.weights = tag_weights(samples, 0);
   if (train_split.size() < 20) throw std::invalid_argument("training needs at least 20 train samples, the data has " + std::to_string(train_split.size()));

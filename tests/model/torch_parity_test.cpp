@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <functional>
 #include <nlohmann/json.hpp>
 
 #include "io/graph_dataset.hpp"
@@ -36,6 +37,31 @@ const GraphSamples& real_samples() {
     const Window w{2, 50'000, 10};
     append_graph_samples(*reader, choose_balanced(noisy.labels, 5000, 3), w, 0, 0.8, 3, s);
     s.scenes.push_back({"demo-01.aedat4 + 5 Hz shot noise", "shot5hz"});
+    return s;
+  }();
+  return samples;
+}
+
+// The same recording with shot noise and hot pixels, with every stream measure (the standard
+// support counts, rates, pixel activity): what stream-input models read.
+const GraphSamples& measured_samples() {
+  static const GraphSamples samples = [] {
+    GraphSamples s;
+    const std::string demo = test::shared_data("emlb-demo-davis346/demo-01.aedat4");
+    if (demo.empty()) return s;
+    const EventChunk clean = read_all(demo);
+    NoiseSpec spec;
+    spec.shot_rate_hz = 3;
+    spec.hot_pixels = 40;
+    spec.hot_rate_hz = 200;
+    NoiseInjector injector({346, 260}, spec);
+    EventChunk noisy;
+    injector.inject(clean, noisy);
+    test::ScratchDir dir;
+    test::write_events(dir.file("noisy.h5"), noisy, {346, 260});
+    auto reader = open_reader(dir.file("noisy.h5"));
+    append_graph_samples(*reader, choose_balanced(noisy.labels, 3000, 4), Window{2, 50'000, 10}, 0, 0.8, 4, s, NoiseRateParams{}, SupportCountParams::standard());
+    s.scenes.push_back({"demo-01.aedat4 + 3 Hz shot noise and hot pixels", "shot3hz"});
     return s;
   }();
   return samples;
@@ -118,6 +144,90 @@ TEST(TorchTwin, EigenForwardEqualsLibtorchOnTenThousandRealGraphsForEveryCase) {
         EXPECT_GT(moved, 1e-4) << spec.name();
       }
     }
+}
+
+// Stream inputs: the features and their two layers give the same scores in Eigen and libtorch, and
+// every kind of input moves them.
+TEST(TorchTwin, EigenEqualsLibtorchWithStreamInputs) {
+  const GraphSamples& s = measured_samples();
+  if (s.size() == 0) GTEST_SKIP() << "shared recording absent: ../shared/data/emlb-demo-davis346/demo-01.aedat4";
+  ASSERT_FALSE(s.activity.empty());
+  ASSERT_FALSE(s.event_rate.empty());
+  const GraphTensors g = to_tensors(s);
+  for (const int width : {0, 16})
+    for (const int layers : {0, 2})
+      for (const int hidden : {8, 16}) {
+        torch::manual_seed(static_cast<std::uint64_t>(100 * width + 10 * layers + hidden));
+        ModelSpec spec;
+        spec.layers = layers;
+        spec.polarity = true;
+        spec.embedding = width;
+        StreamInputSpec in = StreamInputSpec::standard();
+        in.hidden = hidden;
+        spec.stream_inputs = in;
+        TorchGnnTransformer twin(spec, 0.0);
+        const GnnTransformer eigen = GnnTransformer::from_tensors(twin->export_tensors({}), "exported");
+        ASSERT_TRUE(eigen.spec().stream_inputs);
+        EXPECT_EQ(*eigen.spec().stream_inputs, in);
+        const std::vector<float> p = score_graph_samples(eigen, s);
+        const torch::Tensor expected = torch_p_real(twin, g);
+        const float* e = expected.data_ptr<float>();
+        double worst = 0;
+        for (std::size_t i = 0; i < p.size(); ++i) worst = std::max(worst, std::abs(static_cast<double>(p[i]) - e[i]));
+        EXPECT_LE(worst, 1e-5) << spec.name() << ", hidden " << hidden;
+        const auto moved_by = [&](const std::function<void(GraphSamples&)>& change) {
+          GraphSamples other = s;
+          change(other);
+          const std::vector<float> q = score_graph_samples(eigen, other);
+          double most = 0;
+          for (std::size_t i = 0; i < p.size(); ++i) most = std::max(most, std::abs(static_cast<double>(p[i]) - q[i]));
+          return most;
+        };
+        EXPECT_GT(moved_by([](GraphSamples& o) { for (auto& v : o.noise_rate) v *= 4; }), 1e-4) << "noise rate";
+        EXPECT_GT(moved_by([](GraphSamples& o) { for (auto& v : o.event_rate) v *= 4; }), 1e-4) << "event rate";
+        EXPECT_GT(moved_by([](GraphSamples& o) { for (auto& v : o.support_counts) v = static_cast<std::uint8_t>(v / 2); }), 1e-4) << "counts";
+        EXPECT_GT(moved_by([](GraphSamples& o) { for (std::size_t i = 0; i < o.activity.size(); i += 2) o.activity[i] += 50; }), 1e-4) << "activity";
+      }
+  // Samples measured otherwise, or without the measures, are refused.
+  ModelSpec spec;
+  spec.polarity = true;
+  spec.stream_inputs = StreamInputSpec::standard();
+  const GnnTransformer eigen = GnnTransformer::from_tensors(TorchGnnTransformer(spec, 0.0)->export_tensors({}), "exported");
+  GraphSamples other = s;
+  other.activity_bin_us = 1000;
+  EXPECT_THROW(score_graph_samples(eigen, other), std::invalid_argument);
+  other = s;
+  other.activity.clear();
+  EXPECT_THROW(score_graph_samples(eigen, other), std::invalid_argument);
+}
+
+// Trained with stream inputs, the exported file scores as its libtorch twin does.
+TEST(Trainer, TrainsWithStreamInputsAndExportsWhatTheTwinScores) {
+  const GraphSamples& s = measured_samples();
+  if (s.size() == 0) GTEST_SKIP() << "shared recording absent: ../shared/data/emlb-demo-davis346/demo-01.aedat4";
+  TrainConfig c;
+  c.spec.polarity = true;
+  c.spec.layers = 1;
+  StreamInputSpec in = StreamInputSpec::standard();
+  c.spec.stream_inputs = in;
+  c.spec.operating_point = OperatingPointParams{};
+  c.epochs = 4;
+  c.batch = 128;
+  const TrainResult r = train_model(s, c, {});
+  EXPECT_GT(r.epochs.back().validation_accuracy, 0.8);
+  const GnnTransformer model = GnnTransformer::from_tensors(r.weights, "trained");
+  ASSERT_TRUE(model.spec().stream_inputs);
+  ASSERT_TRUE(model.spec().operating_point);
+  TorchGnnTransformer twin(model.spec(), 0.0);
+  twin->import_tensors(r.weights);
+  const std::vector<float> p = score_graph_samples(model, s);
+  const torch::Tensor expected = torch_p_real(twin, to_tensors(s));
+  double worst = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) worst = std::max(worst, std::abs(static_cast<double>(p[i]) - expected.data_ptr<float>()[i]));
+  EXPECT_LE(worst, 1e-5);
+  GraphSamples missing = s;
+  missing.event_rate.clear();
+  EXPECT_THROW(train_model(missing, c, {}), std::invalid_argument);
 }
 
 TEST(Trainer, LearnsExportsALoadableModelAndRepeatsItselfForTheSameSeed) {

@@ -259,6 +259,54 @@ TEST(Denoiser, AdaptiveOperatingPointIsAReplayOfItsProbesForEverySetting) {
   for (std::size_t i = 0; i < events.size(); ++i) ASSERT_EQ(at_given[i].score, raw[i].score);
 }
 
+// A model with stream inputs reads the rates, support counts and pixel activity the pipeline
+// measures before its shards: its scores equal those of the graph samples, which the sampler
+// measures on the same stream, for every setting.
+TEST(Denoiser, StreamInputsAreMeasuredAsTheGraphSamplesMeasureThem) {
+  const Geometry g{48, 32};
+  test::ScratchDir dir;
+  EventChunk stream;
+  stream.events = test::crowded_stream(g, 3000, 24);
+  for (std::size_t i = 0; i < stream.size(); ++i) stream.labels.push_back(i % 2 ? kReal : kNoise);
+  test::write_events(dir.file("s.h5"), stream, g);
+  ModelSpec spec;
+  spec.T_us = 4000;
+  spec.polarity = true;
+  StreamInputSpec in;
+  in.hidden = 8;
+  in.measures.noise_rate = in.measures.event_rate = true;
+  in.measures.rate = {300, 5000};
+  in.measures.support = {2, {1000, 10000, 60000}};
+  in.measures.activity_bin_us = 20'000;
+  spec.stream_inputs = in;
+  auto model = std::make_shared<const GnnTransformer>(GnnTransformer::random(spec, 12));
+  GraphSamples samples;
+  samples.T_us = spec.T_us;
+  std::vector<std::uint64_t> every(stream.size());
+  std::iota(every.begin(), every.end(), 0);
+  auto reader = open_reader(dir.file("s.h5"));
+  append_graph_samples(*reader, every, Window{spec.L, spec.T_us, spec.N_max}, 0, 0.5, 1, samples, in.measures.rate, in.measures.support,
+                       in.measures.activity_bin_us);
+  std::set<float> activity(samples.activity.begin(), samples.activity.end()), rates(samples.event_rate.begin(), samples.event_rate.end());
+  ASSERT_GT(activity.size(), 5u) << "the activity should vary along the stream";
+  ASSERT_GT(rates.size(), 20u) << "the event rate should vary along the stream";
+  const std::vector<float> stored = score_graph_samples(*model, samples);
+  for (const auto& [mode, batch, threads, shards] : {std::tuple{Mode::batch, std::size_t{256}, 2, 0}, std::tuple{Mode::batch, std::size_t{5}, 2, 3},
+                                                     std::tuple{Mode::sequential, std::size_t{1}, 1, 1}}) {
+    DenoiserConfig c;
+    c.geometry = g;
+    c.mode = mode;
+    c.batch_size = batch;
+    c.threads = threads;
+    c.shards = shards;
+    c.tile_width = 8;
+    const auto decisions = run(model, stream.events, c, 97);
+    ASSERT_EQ(decisions.size(), stream.size());
+    for (std::size_t i = 0; i < stream.size(); ++i)
+      ASSERT_EQ(decisions[i].score, stored[i]) << "batch " << batch << " threads " << threads << " shards " << shards << " event " << i;
+  }
+}
+
 TEST(Denoiser, CallbackDeliversInInputOrderAndCountsInvalidEvents) {
   const Geometry g{20, 20};
   auto model = std::make_shared<const GnnTransformer>(GnnTransformer::random(ModelSpec{}, 2));

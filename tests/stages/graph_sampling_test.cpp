@@ -11,6 +11,7 @@
 #include "stages/graph_builder.hpp"
 #include "stages/graph_sampling.hpp"
 #include "stages/noise_rate.hpp"
+#include "stages/pixel_activity.hpp"
 #include "stages/support_counts.hpp"
 #include "tests/stages/brute_force.hpp"
 #include "tests/support.hpp"
@@ -85,6 +86,19 @@ TEST(GraphSampling, GraphsEqualTheBruteForceVolumeAndTheFileRoundTrips) {
   std::vector<float> rates(stream.size());
   NoiseRateEstimator(g, NoiseRateParams{}).estimate(stream.events, rates);
   for (std::size_t s = 0; s < samples.size(); ++s) ASSERT_EQ(samples.noise_rate[s], rates[samples.event_index[s]]) << "sample " << s;
+  // Its event rate and pixel activity likewise, and both round trip.
+  std::vector<float> noise(stream.size()), all(stream.size()), own(stream.size()), around(stream.size());
+  NoiseRateEstimator(g, NoiseRateParams{}).estimate(stream.events, noise, all);
+  PixelActivity(g).measure(stream.events, own, around);
+  ASSERT_EQ(samples.activity.size(), 2 * samples.size());
+  for (std::size_t s = 0; s < samples.size(); ++s) {
+    ASSERT_EQ(samples.event_rate[s], all[samples.event_index[s]]) << "sample " << s;
+    ASSERT_EQ(samples.activity[2 * s], own[samples.event_index[s]]) << "sample " << s;
+    ASSERT_EQ(samples.activity[2 * s + 1], around[samples.event_index[s]]) << "sample " << s;
+  }
+  EXPECT_EQ(back.event_rate, samples.event_rate);
+  EXPECT_EQ(back.activity, samples.activity);
+  EXPECT_EQ(back.activity_bin_us, PixelActivity::kDefaultBinUs);
   // And its support counts, those over the whole stream at its event.
   EXPECT_EQ(back.support_counts, samples.support_counts);
   EXPECT_EQ(back.support_windows_us, support.windows_us);

@@ -46,6 +46,15 @@ TEST(NoiseRate, ExactOnAHandMadeStream) {
   EXPECT_FLOAT_EQ(r[1], 1e6f / (1000 * 100));
   EXPECT_FLOAT_EQ(r[2], 2e6f / (1500 * 100));  // 2 in the 1.5 ms seen so far
   EXPECT_FLOAT_EQ(r[3], 1e6f / (10'000 * 100));  // 1 in the whole 10 ms window: 1 Hz
+  // The event rate counts every event over the same window, on the same scale.
+  NoiseRateEstimator both(g, p);
+  std::vector<float> noise(events.size()), all(events.size());
+  both.estimate(events, noise, all);
+  EXPECT_EQ(noise, r);
+  EXPECT_FLOAT_EQ(all[0], 1e6f / (1000 * 100));
+  EXPECT_FLOAT_EQ(all[1], 2e6f / (1000 * 100));
+  EXPECT_FLOAT_EQ(all[2], 3e6f / (1500 * 100));
+  EXPECT_FLOAT_EQ(all[3], 1e6f / (10'000 * 100));
 }
 
 TEST(NoiseRate, ShotNoiseGivesTheClosedForm) {

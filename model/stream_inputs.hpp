@@ -1,0 +1,61 @@
+// Beyond the paper: what a model reads beside its graph, as inputs the network is trained with
+// (the stream context): the stream's noise rate and event rate, the event's support counts over
+// a wider square than its graph at several timescales, and its pixel's activity against its
+// neighbours'. Each becomes features on a scale that carries across sensors and densities:
+//
+//   u = ln(r + 0.1), v = ln(rho + 0.1)            noise rate r and event rate rho, Hz/pixel
+//   a_d = ln(1 + c_d)                            support count c_d in window d
+//   s_d = ln((c_d + 0.5) / (lambda_d + 0.5))     against the count chance alone would give:
+//         lambda_d = r / 2 x (pixels of the square) x window_d (same polarity, half the noise)
+//   h = ln(1 + own), g = ln(1 + own) - ln(1 + around)   a hot pixel fires far more than its neighbours
+//
+// 4 + 2 D features for D windows, computed alike in the Eigen model (16 lanes at a time) and its
+// libtorch twin (a batch at a time) by this one template.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "model/measure_spec.hpp"
+
+namespace evd {
+
+struct StreamInputSpec {
+  int hidden = 16;       // units of each of the two layers the features go through
+  MeasureSpec measures;  // noise and event rate, support counts, pixel activity: how they are taken
+  int features() const { return 4 + 2 * static_cast<int>(measures.support.windows()); }
+  bool operator==(const StreamInputSpec&) const = default;
+
+  // The standard one: the noise rate's settings, the 9x9 counts over nine windows, 131 ms bins.
+  static StreamInputSpec standard();
+  // Metadata: "stream_inputs_hidden", "stream_noise_support_us", "stream_noise_window_us",
+  // "stream_support_radius", "stream_support_windows_us", "stream_activity_bin_us".
+  void to_metadata(std::map<std::string, std::string>& meta) const;
+  static std::optional<StreamInputSpec> from_metadata(const std::map<std::string, std::string>& meta);  // throws std::invalid_argument
+  static const std::vector<std::string>& metadata_keys();
+};
+
+// The features above for arrays A of events (Eigen arrays or torch tensors: anything with
+// elementwise +, -, *, / by arrays and floats, and .log()), into `out` (features() of them).
+template <class A>
+void stream_features(const StreamInputSpec& spec, const A& noise_rate, const A& event_rate, const std::vector<A>& counts, const A& own,
+                     const A& around, std::vector<A>& out) {
+  out.clear();
+  out.push_back((noise_rate + 0.1f).log());
+  out.push_back((event_rate + 0.1f).log());
+  const auto& windows = spec.measures.support.windows_us;
+  const float half_square = 0.5f * static_cast<float>(spec.measures.support.max_count());
+  for (std::size_t d = 0; d < windows.size(); ++d) out.push_back((counts[d] + 1.f).log());
+  for (std::size_t d = 0; d < windows.size(); ++d) {
+    const A chance = noise_rate * (half_square * static_cast<float>(windows[d]) * 1e-6f);
+    out.push_back(((counts[d] + 0.5f) / (chance + 0.5f)).log());
+  }
+  const A own_log = (own + 1.f).log();
+  out.push_back(own_log);
+  out.push_back(own_log - (around + 1.f).log());
+}
+
+}  // namespace evd

@@ -1,0 +1,73 @@
+// Pixel activity (stages/pixel_activity.hpp): equal to a direct count over the pixel's and its
+// neighbours' earlier events in the current and the previous bin, for any cut of the stream;
+// probes read without counting; events outside the sensor count nothing; a hot pixel stands out.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "stages/pixel_activity.hpp"
+
+namespace evd {
+namespace {
+
+TEST(PixelActivity, EqualsADirectCountOfTheLastTwoBinsForAnyCut) {
+  const Geometry g{12, 9};
+  const std::int64_t bin = 1000;
+  std::mt19937_64 rng(3);
+  std::uniform_int_distribution<int> x(-1, g.width), y(0, g.height - 1), step(0, 120);
+  std::vector<Event> events;
+  std::int64_t t = -2500;  // negative times too
+  for (int i = 0; i < 4000; ++i) events.push_back(Event{t += step(rng), static_cast<std::int16_t>(x(rng)), static_cast<std::int16_t>(y(rng)), 1});
+  const auto bin_of = [&](std::int64_t time) { return time >= 0 ? time / bin : -((-time + bin - 1) / bin); };
+  const auto direct = [&](std::size_t i, int px, int py) {
+    std::uint32_t n = 0;
+    for (std::size_t j = 0; j < i; ++j)
+      if (events[j].x == px && events[j].y == py && bin_of(events[j].t) >= bin_of(events[i].t) - 1) ++n;
+    return n;
+  };
+  for (const std::size_t cut : {std::size_t{1}, std::size_t{37}, std::size_t{4000}}) {
+    PixelActivity activity(g, bin);
+    std::vector<float> own(events.size()), around(events.size());
+    for (std::size_t i = 0; i < events.size(); i += cut) {
+      const std::size_t n = std::min(cut, events.size() - i);
+      activity.measure(std::span<const Event>(events).subspan(i, n), std::span<float>(own).subspan(i, n), std::span<float>(around).subspan(i, n));
+    }
+    for (std::size_t i = 0; i < events.size(); i += 7) {
+      const Event& e = events[i];
+      if (!g.contains(e.x, e.y)) {
+        EXPECT_EQ(own[i], 0.f);
+        continue;
+      }
+      ASSERT_EQ(own[i], static_cast<float>(direct(i, e.x, e.y))) << "event " << i << " cut " << cut;
+      std::uint32_t sum = 0, pixels = 0;
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx)
+          if ((dx || dy) && g.contains(e.x + dx, e.y + dy)) sum += direct(i, e.x + dx, e.y + dy), ++pixels;
+      ASSERT_FLOAT_EQ(around[i], static_cast<float>(sum) / static_cast<float>(pixels)) << "event " << i << " cut " << cut;
+    }
+  }
+}
+
+TEST(PixelActivity, ProbesReadWithoutCountingAndAHotPixelStandsOut) {
+  const Geometry g{20, 20};
+  PixelActivity activity(g, 100'000);
+  std::vector<Event> events;
+  for (int k = 0; k < 200; ++k) {
+    events.push_back(Event{k * 1000, 10, 10, 1});  // 1 kHz at (10, 10)
+    if (k % 20 == 0) events.push_back(Event{k * 1000 + 1, 11, 10, 0});  // its neighbour, 50 Hz
+  }
+  std::vector<float> own(events.size()), around(events.size());
+  activity.measure(events, own, around);
+  float probe_own = 0, probe_around = 0, again_own = 0, again_around = 0;
+  activity.measure_probe(Event{199'500, 10, 10, 1}, probe_own, probe_around);
+  activity.measure_probe(Event{199'500, 10, 10, 1}, again_own, again_around);
+  EXPECT_EQ(probe_own, again_own);
+  EXPECT_EQ(probe_own, 200.f);  // every event of the hot pixel in the two bins of 100 ms
+  EXPECT_FLOAT_EQ(probe_around, 10.f / 8.f);
+  EXPECT_GT(own.back() + 1, 8 * (around.back() + 1));
+  EXPECT_THROW(PixelActivity(g, 0), std::invalid_argument);
+  EXPECT_THROW(PixelActivity(Geometry{}, 10), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace evd
