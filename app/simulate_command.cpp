@@ -27,6 +27,9 @@ Runner add_simulate_command(CLI::App& app) {
   cmd->add_option("--motion", a->motion, "static, or square: right, down, left, up")->check(CLI::IsMember({"static", "square"}))->capture_default_str();
   cmd->add_option("--speed", a->sim.speed_px_per_s, "camera speed, pixels per second")->capture_default_str();
   cmd->add_option("--side", a->sim.square_side_px, "side of the square, pixels")->capture_default_str();
+  cmd->add_option("--clutter", a->sim.clutter, "procedural scene: shapes relative to one per 2,500 pixels (0.3 sparse, 3 cluttered)")
+      ->check(CLI::Range(0.01, 100.0))
+      ->capture_default_str();
   cmd->add_option("--duration", a->sim.duration_s, "seconds")->capture_default_str();
   cmd->add_option("--geometry", a->geometry, "sensor size WxH")->capture_default_str();
   cmd->add_option("--texture", a->texture, "scene: an AEDAT 4.0 recording (its first APS frame) or nothing for procedural shapes");

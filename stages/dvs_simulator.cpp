@@ -50,11 +50,12 @@ LightLevel light_level(double lux) {
           mix(t[i - 1].cutoff_hz, t[i].cutoff_hz), mix(t[i - 1].jitter_us, t[i].jitter_us)};
 }
 
-Texture procedural_texture(int width, int height, std::uint64_t seed) {
+Texture procedural_texture(int width, int height, std::uint64_t seed, double clutter) {
   Texture tex{width, height, std::vector<float>(static_cast<std::size_t>(width) * static_cast<std::size_t>(height), 0.45f)};
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(0, 1);
-  const int shapes = std::max(8, width * height / 2500);
+  if (!(clutter > 0) || clutter > 100) throw std::invalid_argument("simulator: clutter must be in (0, 100], not " + std::to_string(clutter));
+  const int shapes = clutter == 1.0 ? std::max(8, width * height / 2500) : std::max(1, static_cast<int>(std::lround(clutter * std::max(8, width * height / 2500))));
   for (int s = 0; s < shapes; ++s) {
     const double cx = u(rng) * width, cy = u(rng) * height;
     const double size = 6 + u(rng) * std::min(width, height) / 6.0;
@@ -96,7 +97,7 @@ DvsSimulator::DvsSimulator(const SimulatorConfig& config, Texture texture)
     throw std::invalid_argument("simulator: duration, step and threshold must be positive; speed, side, frame rate, mismatch and refractory period not negative");
   const int need_w = g.width + static_cast<int>(std::ceil(config.square_side_px)) + 2;
   const int need_h = g.height + static_cast<int>(std::ceil(config.square_side_px)) + 2;
-  if (texture_.width == 0) texture_ = procedural_texture(need_w, need_h, config.seed ^ 0x5eedULL);
+  if (texture_.width == 0) texture_ = procedural_texture(need_w, need_h, config.seed ^ 0x5eedULL, config.clutter);
   if (texture_.width < need_w || texture_.height < need_h)
     throw std::invalid_argument("simulator: a texture of " + std::to_string(texture_.width) + "x" + std::to_string(texture_.height) +
                                 " does not cover the sensor plus the square (" + std::to_string(need_w) + "x" + std::to_string(need_h) + ")");

@@ -41,8 +41,9 @@ struct Texture {
   std::vector<float> reflectance;
   float at(int x, int y) const { return reflectance[static_cast<std::size_t>(y) * static_cast<std::size_t>(width) + static_cast<std::size_t>(x)]; }
 };
-// Random rectangles and disks of random reflectance on a mid-gray ground.
-Texture procedural_texture(int width, int height, std::uint64_t seed);
+// Random rectangles and disks of random reflectance on a mid-gray ground: one per 2,500 pixels
+// (at least 8) times `clutter` (below 1 a sparse scene, above 1 a cluttered one).
+Texture procedural_texture(int width, int height, std::uint64_t seed, double clutter = 1.0);
 // An 8-bit gray image (an APS frame, say) as reflectance, smoothed 3x3.
 Texture texture_from_frame(const ApsFrame& frame);
 
@@ -58,6 +59,7 @@ struct SimulatorConfig {
   double threshold_sigma = 0.03;  // per-pixel mismatch (v2e's default)
   double refractory_us = 100;
   double step_us = 500;           // simulation time step; events are placed within it
+  double clutter = 1.0;           // the procedural scene's shapes, relative to one per 2,500 pixels
   std::uint64_t seed = 1;
 };
 

@@ -130,5 +130,19 @@ TEST(DvsSimulator, CommandWritesTheSameBytesAndItsFrames) {
   EXPECT_NE(test::run_cli("simulate " + dir.file("e.h5") + " --texture " + dir.file("a.h5")), 0);  // not a recording with frames
 }
 
+// Clutter: more shapes cover more of the ground; 1 is the procedural scene as before.
+TEST(DvsSimulator, ClutterSetsHowMuchOfTheSceneTheShapesCover) {
+  const auto covered = [](double clutter) {
+    const Texture t = procedural_texture(200, 150, 5, clutter);
+    std::size_t n = 0;
+    for (const float r : t.reflectance) n += r != 0.45f;
+    return static_cast<double>(n) / static_cast<double>(t.reflectance.size());
+  };
+  EXPECT_LT(covered(0.3), covered(1.0));
+  EXPECT_LT(covered(1.0), covered(3.0));
+  EXPECT_EQ(procedural_texture(200, 150, 5).reflectance, procedural_texture(200, 150, 5, 1.0).reflectance);
+  EXPECT_THROW(procedural_texture(200, 150, 5, 0.0), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace evd
