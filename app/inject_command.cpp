@@ -19,7 +19,7 @@ Runner add_inject_command(CLI::App& app) {
   struct Args {
     std::string in, out;
     NoiseSpec noise;
-    std::string noise_from;
+    std::string noise_from, noise_from_geometry;
     double noise_from_keep = 1.0;
     ReaderFlags reader;
   };
@@ -39,6 +39,7 @@ Runner add_inject_command(CLI::App& app) {
   cmd->add_flag("--hot-fixed-polarity", a->noise.hot_fixed_polarity, "each hot pixel fires with one polarity of its own, not either");
   cmd->add_option("--noise-from", a->noise_from,
                   "also the events of this noise-only recording (no scene), tiled or cropped to the sensor and looped in time, as noise");
+  cmd->add_option("--noise-from-geometry", a->noise_from_geometry, "the noise recording's sensor size WxH, when its file gives none (libcaer records)");
   cmd->add_option("--noise-from-keep", a->noise_from_keep, "the fraction of the recorded noise's events kept (thinned by the seed)")
       ->check(CLI::Range(1e-6, 1.0))
       ->capture_default_str();
@@ -48,7 +49,9 @@ Runner add_inject_command(CLI::App& app) {
     require_label_format(a->out);
     RecordedNoise recorded;
     if (!a->noise_from.empty()) {
-      auto noise_reader = open_reader(a->noise_from);
+      ReaderOptions noise_options;
+      if (!a->noise_from_geometry.empty()) noise_options.geometry = parse_geometry(a->noise_from_geometry);
+      auto noise_reader = open_reader(a->noise_from, noise_options);
       recorded.geometry = noise_reader->geometry();
       recorded.keep = a->noise_from_keep;
       EventChunk chunk;

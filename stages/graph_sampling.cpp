@@ -1,6 +1,7 @@
 #include "stages/graph_sampling.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <random>
 #include <stdexcept>
 
@@ -18,6 +19,24 @@ std::vector<std::uint64_t> choose_balanced(const std::vector<std::uint8_t>& labe
   std::vector<std::uint64_t> chosen;
   std::sample(real.begin(), real.end(), std::back_inserter(chosen), k, rng);
   std::sample(noise.begin(), noise.end(), std::back_inserter(chosen), k, rng);
+  std::sort(chosen.begin(), chosen.end());
+  return chosen;
+}
+
+std::vector<std::uint64_t> choose_balanced(const std::vector<std::uint8_t>& labels, std::size_t per_class, std::uint64_t seed,
+                                           const std::vector<std::uint8_t>& marked, double share) {
+  if (share <= 0) return choose_balanced(labels, per_class, seed);
+  if (marked.size() != labels.size()) throw std::invalid_argument("choose_balanced: one mark per event");
+  std::vector<std::uint64_t> real, noise, marked_noise;
+  for (std::uint64_t i = 0; i < labels.size(); ++i) (labels[i] == kReal ? real : marked[i] ? marked_noise : noise).push_back(i);
+  const std::size_t k = std::min({per_class, real.size(), noise.size() + marked_noise.size()});
+  const std::size_t from_marked = std::min(marked_noise.size(), static_cast<std::size_t>(std::llround(std::min(1.0, share) * static_cast<double>(k))));
+  const std::size_t from_rest = std::min(noise.size(), k - from_marked);
+  std::mt19937_64 rng(seed);
+  std::vector<std::uint64_t> chosen;
+  std::sample(real.begin(), real.end(), std::back_inserter(chosen), from_marked + from_rest, rng);
+  std::sample(marked_noise.begin(), marked_noise.end(), std::back_inserter(chosen), from_marked, rng);
+  std::sample(noise.begin(), noise.end(), std::back_inserter(chosen), from_rest, rng);
   std::sort(chosen.begin(), chosen.end());
   return chosen;
 }

@@ -17,6 +17,11 @@ namespace evd {
 // of as many as the smaller class has of each there: the same seed, the same choice.
 std::vector<std::uint64_t> choose_balanced(const std::vector<std::uint8_t>& labels, std::size_t per_class, std::uint64_t seed,
                                            std::uint64_t first = 0);
+// The same, with `share` of the noise events (as far as there are) drawn from those `marked`
+// (1 per event: e.g. a hot pixel's), the rest from the others: rare kinds of noise get enough
+// samples to be learned. share 0 is choose_balanced.
+std::vector<std::uint64_t> choose_balanced(const std::vector<std::uint8_t>& labels, std::size_t per_class, std::uint64_t seed,
+                                           const std::vector<std::uint8_t>& marked, double share);
 
 // Streams `reader` (a labelled stream, from its start) and appends the graphs of the `chosen`
 // events to `out` with their labels, scene number and split: a seeded `train_fraction` of the

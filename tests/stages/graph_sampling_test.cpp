@@ -31,6 +31,21 @@ TEST(GraphSampling, BalancedChoiceBySeed) {
   for (auto i : a) real += labels[i] == kReal;
   EXPECT_EQ(real, 50u);
   EXPECT_EQ(choose_balanced(labels, 500, 1).size(), 400u);  // capped by the 200 real events
+  // A share of the noise from marked events (a hot pixel's), the rest from the others.
+  std::vector<std::uint8_t> marked(1000, 0);
+  for (std::size_t i = 1; i < 1000; i += 20) marked[i] = 1;  // 50 marked noise events
+  const auto shared = choose_balanced(labels, 100, 1, marked, 0.3);
+  ASSERT_EQ(shared.size(), 200u);
+  std::size_t from_marked = 0, shared_real = 0;
+  for (auto i : shared) from_marked += marked[i], shared_real += labels[i] == kReal;
+  EXPECT_EQ(from_marked, 30u);
+  EXPECT_EQ(shared_real, 100u);
+  EXPECT_EQ(choose_balanced(labels, 100, 1, marked, 0.0), choose_balanced(labels, 100, 1));
+  const auto all_marked = choose_balanced(labels, 100, 1, marked, 1.0);  // no more than there are
+  from_marked = 0;
+  for (auto i : all_marked) from_marked += marked[i];
+  EXPECT_EQ(from_marked, 50u);
+  EXPECT_EQ(all_marked.size(), 200u);
 }
 
 TEST(GraphSampling, GraphsEqualTheBruteForceVolumeAndTheFileRoundTrips) {
