@@ -1,5 +1,5 @@
 # model/: the GNN-Transformer (Eigen) and its safetensors weights.
-add_library(evdenoise_model STATIC safetensors.cpp gnn_transformer.cpp noise_calibration.cpp operating_point.cpp stream_inputs.cpp)
+add_library(evdenoise_model STATIC safetensors.cpp gnn_transformer.cpp noise_calibration.cpp operating_point.cpp stream_inputs.cpp metadata.cpp)
 target_include_directories(evdenoise_model PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_link_libraries(evdenoise_model PUBLIC Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json)
 # -fno-math-errno lets sqrt vectorise; no other fast-math: results must stay reproducible.

@@ -1,5 +1,7 @@
 #include "model/noise_calibration.hpp"
 
+#include "model/metadata.hpp"
+
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
@@ -13,17 +15,7 @@ namespace {
 double rate_input(double rate_hz) { return std::log(std::max(0.0, rate_hz) + NoiseCalibration::kRateOffsetHz); }
 
 std::int64_t parse_positive(const std::map<std::string, std::string>& meta, const std::string& key) {
-  const auto it = meta.find(key);
-  if (it == meta.end()) throw std::invalid_argument("metadata '" + key + "' is missing (it goes with 'noise_calibration')");
-  std::size_t used = 0;
-  long long v = 0;
-  try {
-    v = std::stoll(it->second, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used == 0 || used != it->second.size() || v < 1) throw std::invalid_argument("metadata '" + key + "' = '" + it->second + "' is not a positive integer");
-  return v;
+  return metadata_integer(meta, key, "it goes with 'noise_calibration'", 1);
 }
 
 template <typename T>

@@ -1,5 +1,7 @@
 #include "model/operating_point.hpp"
 
+#include "model/metadata.hpp"
+
 #include <algorithm>
 #include <stdexcept>
 
@@ -8,17 +10,7 @@ namespace evd {
 namespace {
 
 std::uint64_t parse_positive(const std::map<std::string, std::string>& meta, const std::string& key) {
-  const auto it = meta.find(key);
-  if (it == meta.end()) throw std::invalid_argument("metadata '" + key + "' is missing (the model has an adaptive operating point)");
-  std::size_t used = 0;
-  long long v = 0;
-  try {
-    v = std::stoll(it->second, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used != it->second.size() || v < 1 || v > (1LL << 40)) throw std::invalid_argument("metadata '" + key + "' = '" + it->second + "' is not a positive integer");
-  return static_cast<std::uint64_t>(v);
+  return static_cast<std::uint64_t>(metadata_integer(meta, key, "the model has an adaptive operating point", 1, std::int64_t{1} << 40));
 }
 
 }  // namespace

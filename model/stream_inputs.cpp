@@ -1,5 +1,7 @@
 #include "model/stream_inputs.hpp"
 
+#include "model/metadata.hpp"
+
 #include <sstream>
 #include <stdexcept>
 
@@ -8,17 +10,7 @@ namespace evd {
 namespace {
 
 std::int64_t integer(const std::map<std::string, std::string>& meta, const std::string& key) {
-  const auto it = meta.find(key);
-  if (it == meta.end()) throw std::invalid_argument("metadata '" + key + "' is missing (the model takes stream inputs)");
-  std::size_t used = 0;
-  long long v = 0;
-  try {
-    v = std::stoll(it->second, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used == 0 || used != it->second.size()) throw std::invalid_argument("metadata '" + key + "' = '" + it->second + "' is not an integer");
-  return v;
+  return metadata_integer(meta, key, "the model takes stream inputs");
 }
 
 }  // namespace

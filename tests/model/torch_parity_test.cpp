@@ -19,25 +19,29 @@
 namespace evd {
 namespace {
 
+// Graph samples of the real DAVIS346 recording with `noise` injected, `per_class` of each class,
+// measured with `support` (empty without the shared recordings).
+GraphSamples demo_samples(const NoiseSpec& noise, std::size_t per_class, std::uint64_t seed, const SupportCountParams& support, const std::string& what) {
+  GraphSamples s;
+  const std::string demo = test::shared_data("emlb-demo-davis346/demo-01.aedat4");
+  if (demo.empty()) return s;
+  NoiseInjector injector({346, 260}, noise);
+  EventChunk noisy;
+  injector.inject(read_all(demo), noisy);
+  test::ScratchDir dir;
+  test::write_events(dir.file("noisy.h5"), noisy, {346, 260});
+  auto reader = open_reader(dir.file("noisy.h5"));
+  append_graph_samples(*reader, choose_balanced(noisy.labels, per_class, seed), Window{2, 50'000, 10}, 0, 0.8, seed, s, NoiseRateParams{}, support);
+  s.scenes.push_back({what, "demo"});
+  return s;
+}
+
 // 5000 real + 5000 noise graphs from the real DAVIS346 recording with 5 Hz/pixel shot noise.
 const GraphSamples& real_samples() {
   static const GraphSamples samples = [] {
-    GraphSamples s;
-    const std::string demo = test::shared_data("emlb-demo-davis346/demo-01.aedat4");
-    if (demo.empty()) return s;
-    const EventChunk clean = read_all(demo);
     NoiseSpec spec;
     spec.shot_rate_hz = 5;
-    NoiseInjector injector({346, 260}, spec);
-    EventChunk noisy;
-    injector.inject(clean, noisy);
-    test::ScratchDir dir;
-    test::write_events(dir.file("noisy.h5"), noisy, {346, 260});
-    auto reader = open_reader(dir.file("noisy.h5"));
-    const Window w{2, 50'000, 10};
-    append_graph_samples(*reader, choose_balanced(noisy.labels, 5000, 3), w, 0, 0.8, 3, s);
-    s.scenes.push_back({"demo-01.aedat4 + 5 Hz shot noise", "shot5hz"});
-    return s;
+    return demo_samples(spec, 5000, 3, {}, "demo-01.aedat4 + 5 Hz shot noise");
   }();
   return samples;
 }
@@ -46,23 +50,11 @@ const GraphSamples& real_samples() {
 // support counts, rates, pixel activity): what stream-input models read.
 const GraphSamples& measured_samples() {
   static const GraphSamples samples = [] {
-    GraphSamples s;
-    const std::string demo = test::shared_data("emlb-demo-davis346/demo-01.aedat4");
-    if (demo.empty()) return s;
-    const EventChunk clean = read_all(demo);
     NoiseSpec spec;
     spec.shot_rate_hz = 3;
     spec.hot_pixels = 40;
     spec.hot_rate_hz = 200;
-    NoiseInjector injector({346, 260}, spec);
-    EventChunk noisy;
-    injector.inject(clean, noisy);
-    test::ScratchDir dir;
-    test::write_events(dir.file("noisy.h5"), noisy, {346, 260});
-    auto reader = open_reader(dir.file("noisy.h5"));
-    append_graph_samples(*reader, choose_balanced(noisy.labels, 3000, 4), Window{2, 50'000, 10}, 0, 0.8, 4, s, NoiseRateParams{}, SupportCountParams::standard());
-    s.scenes.push_back({"demo-01.aedat4 + 3 Hz shot noise and hot pixels", "shot3hz"});
-    return s;
+    return demo_samples(spec, 3000, 4, SupportCountParams::standard(), "demo-01.aedat4 + 3 Hz shot noise and hot pixels");
   }();
   return samples;
 }

@@ -51,6 +51,26 @@ std::vector<Decision> run(const std::shared_ptr<const GnnTransformer>& model, co
   return out;
 }
 
+// Runs `model` over `events` in several modes, batch sizes, thread and shard counts; every
+// score must be `expected`'s, bit for bit.
+void expect_scores_for_every_setting(const std::shared_ptr<const GnnTransformer>& model, const std::vector<Event>& events, const Geometry& g,
+                                     const std::vector<float>& expected) {
+  for (const auto& [mode, batch, threads, shards] : {std::tuple{Mode::batch, std::size_t{256}, 2, 0}, std::tuple{Mode::batch, std::size_t{5}, 2, 3},
+                                                     std::tuple{Mode::batch, std::size_t{1}, 1, 1}, std::tuple{Mode::sequential, std::size_t{1}, 1, 1}}) {
+    DenoiserConfig c;
+    c.geometry = g;
+    c.mode = mode;
+    c.batch_size = batch;
+    c.threads = threads;
+    c.shards = shards;
+    c.tile_width = 8;
+    const auto decisions = run(model, events, c, 97);
+    ASSERT_EQ(decisions.size(), events.size());
+    for (std::size_t i = 0; i < events.size(); ++i)
+      ASSERT_EQ(decisions[i].score, expected[i]) << "batch " << batch << " threads " << threads << " shards " << shards << " event " << i;
+  }
+}
+
 TEST(Denoiser, IdenticalForEveryModeBatchThreadShardAndTile) {
   const Geometry g{48, 32};
   const auto events = test::crowded_stream(g, 2500, 21);
@@ -124,20 +144,7 @@ TEST_P(CalibratedDenoiser, IsTheSameForEverySettingAndAsItsStoredSamples) {
     std::set<std::uint8_t> counts(samples.support_counts.begin(), samples.support_counts.end());
     ASSERT_GT(counts.size(), 5u) << "the counts should vary along the stream";
   }
-  for (const auto& [mode, batch, threads, shards] : {std::tuple{Mode::batch, std::size_t{256}, 2, 0}, std::tuple{Mode::batch, std::size_t{5}, 2, 3},
-                                                     std::tuple{Mode::batch, std::size_t{1}, 1, 1}, std::tuple{Mode::sequential, std::size_t{1}, 1, 1}}) {
-    DenoiserConfig c;
-    c.geometry = g;
-    c.mode = mode;
-    c.batch_size = batch;
-    c.threads = threads;
-    c.shards = shards;
-    c.tile_width = 8;
-    const auto decisions = run(model, stream.events, c, 97);
-    ASSERT_EQ(decisions.size(), stream.size());
-    for (std::size_t i = 0; i < stream.size(); ++i)
-      ASSERT_EQ(decisions[i].score, stored[i]) << "batch " << batch << " threads " << threads << " shards " << shards << " event " << i;
-  }
+  expect_scores_for_every_setting(model, stream.events, g, stored);
   // Each term changes the scores: the calibration against none, the counts against the rate alone.
   NoiseCalibration rate_only = calibration;
   rate_only.support = {};
@@ -291,20 +298,7 @@ TEST(Denoiser, StreamInputsAreMeasuredAsTheGraphSamplesMeasureThem) {
   ASSERT_GT(activity.size(), 5u) << "the activity should vary along the stream";
   ASSERT_GT(rates.size(), 20u) << "the event rate should vary along the stream";
   const std::vector<float> stored = score_graph_samples(*model, samples);
-  for (const auto& [mode, batch, threads, shards] : {std::tuple{Mode::batch, std::size_t{256}, 2, 0}, std::tuple{Mode::batch, std::size_t{5}, 2, 3},
-                                                     std::tuple{Mode::sequential, std::size_t{1}, 1, 1}}) {
-    DenoiserConfig c;
-    c.geometry = g;
-    c.mode = mode;
-    c.batch_size = batch;
-    c.threads = threads;
-    c.shards = shards;
-    c.tile_width = 8;
-    const auto decisions = run(model, stream.events, c, 97);
-    ASSERT_EQ(decisions.size(), stream.size());
-    for (std::size_t i = 0; i < stream.size(); ++i)
-      ASSERT_EQ(decisions[i].score, stored[i]) << "batch " << batch << " threads " << threads << " shards " << shards << " event " << i;
-  }
+  expect_scores_for_every_setting(model, stream.events, g, stored);
 }
 
 TEST(Denoiser, CallbackDeliversInInputOrderAndCountsInvalidEvents) {
