@@ -52,9 +52,9 @@ std::vector<Decision> run(const std::shared_ptr<const GnnTransformer>& model, co
 }
 
 // Runs `model` over `events` in several modes, batch sizes, thread and shard counts; every
-// score must be `expected`'s, bit for bit.
+// score must be `expected`'s, bit for bit, and with `keeps` every decision too.
 void expect_scores_for_every_setting(const std::shared_ptr<const GnnTransformer>& model, const std::vector<Event>& events, const Geometry& g,
-                                     const std::vector<float>& expected) {
+                                     const std::vector<float>& expected, const std::vector<std::uint8_t>* keeps = nullptr) {
   for (const auto& [mode, batch, threads, shards] : {std::tuple{Mode::batch, std::size_t{256}, 2, 0}, std::tuple{Mode::batch, std::size_t{5}, 2, 3},
                                                      std::tuple{Mode::batch, std::size_t{1}, 1, 1}, std::tuple{Mode::sequential, std::size_t{1}, 1, 1}}) {
     DenoiserConfig c;
@@ -66,8 +66,12 @@ void expect_scores_for_every_setting(const std::shared_ptr<const GnnTransformer>
     c.tile_width = 8;
     const auto decisions = run(model, events, c, 97);
     ASSERT_EQ(decisions.size(), events.size());
-    for (std::size_t i = 0; i < events.size(); ++i)
+    for (std::size_t i = 0; i < events.size(); ++i) {
       ASSERT_EQ(decisions[i].score, expected[i]) << "batch " << batch << " threads " << threads << " shards " << shards << " event " << i;
+      if (keeps) {
+        ASSERT_EQ(decisions[i].keep, (*keeps)[i]) << "batch " << batch << " threads " << threads << " shards " << shards << " event " << i;
+      }
+    }
   }
 }
 
@@ -243,22 +247,10 @@ TEST(Denoiser, AdaptiveOperatingPointIsAReplayOfItsProbesForEverySetting) {
   for (std::size_t i = 0; i < events.size(); ++i) changed += expected[i].keep != raw[i].keep;
   EXPECT_GT(changed, 0u);
   EXPECT_NE(replay.cut(), std::log(threshold / (1.f - threshold)));
-  for (const auto& [mode, batch, threads, shards] : {std::tuple{Mode::batch, std::size_t{256}, 2, 0}, std::tuple{Mode::batch, std::size_t{5}, 2, 3},
-                                                     std::tuple{Mode::batch, std::size_t{1}, 1, 1}, std::tuple{Mode::sequential, std::size_t{1}, 2, 1}}) {
-    DenoiserConfig c;
-    c.geometry = g;
-    c.mode = mode;
-    c.batch_size = batch;
-    c.threads = threads;
-    c.shards = shards;
-    c.tile_width = 8;
-    const auto decisions = run(adaptive, events, c, 61);
-    ASSERT_EQ(decisions.size(), events.size());
-    for (std::size_t i = 0; i < events.size(); ++i) {
-      ASSERT_EQ(decisions[i].keep, expected[i].keep) << "batch " << batch << " threads " << threads << " shards " << shards << " event " << i;
-      ASSERT_EQ(decisions[i].score, expected[i].score) << "batch " << batch << " threads " << threads << " shards " << shards << " event " << i;
-    }
-  }
+  std::vector<float> scores;
+  std::vector<std::uint8_t> keeps;
+  for (const Decision& d : expected) scores.push_back(d.score), keeps.push_back(d.keep);
+  expect_scores_for_every_setting(adaptive, events, g, scores, &keeps);
   // A threshold the caller sets is fixed: no probes, the model's plain decisions.
   DenoiserConfig given = plain;
   given.threshold = threshold;
