@@ -18,7 +18,7 @@
 # a seeded 30-100 % of it). The scenes of the standard benchmark set (datasets/benchmark-set.sh)
 # come first, with the same seed, so that its samples and its train/test split are exactly those of
 # benchmark.h5 and its test split can be scored by the same scene tags. 4000 real + 4000 noise
-# events are sampled per scene, a quarter of the noise from hot pixels (they are a small share of
+# events are sampled per scene, 40 % of the noise from hot pixels (they are a small share of
 # the noise, and what gives them away must still be learned), split 80/20.
 # Usage: datasets/diverse-set.sh [OUT_DIR (default out/datasets)] [NAME (default diverse)] [more `dataset build` options]
 #   EXCLUDE="TAG..." in the environment leaves the scenes of those tags out (e.g. "real-gen4 sim-1280x720":
@@ -92,4 +92,4 @@ kept=()
 for scene in "${scenes[@]}"; do
   case " ${EXCLUDE:-} " in *" ${scene##*@} "*) ;; *) kept+=("$scene") ;; esac
 done
-"$cli" dataset build "$out/$name.h5" "${kept[@]}" --per-class 4000 --train 0.8 --seed 1 --hot-share 0.25 "$@"
+"$cli" dataset build "$out/$name.h5" "${kept[@]}" --per-class 4000 --train 0.8 --seed 1 --hot-share 0.4 "$@"

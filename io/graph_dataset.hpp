@@ -18,7 +18,7 @@
 //   /samples/event_rate                  float32 [n]         the stream's rate of all events then,
 //                                                            over the noise rate's window (absent in older files)
 //   /samples/activity                    float32 [n, 2]      the event's pixel activity and its
-//                                                            neighbours' mean (stages/pixel_activity.hpp;
+//                                                            busiest neighbour's (stages/pixel_activity.hpp;
 //                                                            absent in older files)
 //   attributes of /samples: L, T_us, N_max (int64), scenes (JSON text: [{"path", "tag"}, ...]),
 //   with noise_rate: noise_support_us, noise_window_us (int64), how it was measured; with

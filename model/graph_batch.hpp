@@ -34,8 +34,8 @@ struct GraphBatch {
   // read only by models calibrated with count terms, empty for the others.
   std::size_t support_windows = 0;
   std::vector<std::uint8_t> support_counts;
-  // Per event: the stream's event rate (Hz/pixel), and its pixel's activity and its neighbours'
-  // mean (stages/pixel_activity.hpp); read only by models that take them.
+  // Per event: the stream's event rate (Hz/pixel), and its pixel's activity and its busiest
+  // neighbour's (stages/pixel_activity.hpp); read only by models that take them.
   std::vector<float> event_rate, activity_own, activity_around;
 
   void reset(int n_max, std::size_t cap, std::size_t windows = 0) {

@@ -7,7 +7,7 @@
 //   a_d = ln(1 + c_d)                            support count c_d in window d
 //   s_d = ln((c_d + 0.5) / (lambda_d + 0.5))     against the count chance alone would give:
 //         lambda_d = r / 2 x (pixels of the square) x window_d (same polarity, half the noise)
-//   h = ln(1 + own), g = ln(1 + own) - ln(1 + around)   a hot pixel fires far more than its neighbours
+//   h = ln(1 + own), g = ln(1 + own) - ln(1 + around)   a hot pixel fires far more than its busiest neighbour
 //
 // 4 + 2 D features for D windows, computed alike in the Eigen model (16 lanes at a time) and its
 // libtorch twin (a batch at a time) by this one template.

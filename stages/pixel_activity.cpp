@@ -1,5 +1,6 @@
 #include "stages/pixel_activity.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 
 namespace evd {
@@ -24,14 +25,12 @@ std::uint32_t PixelActivity::count_at(const Cell& c, std::int64_t bin) const {
 void PixelActivity::values(int x, int y, std::int64_t bin, float& own, float& around) const {
   const auto width = static_cast<std::size_t>(geometry_.width);
   own = static_cast<float>(count_at(cells_[static_cast<std::size_t>(y) * width + static_cast<std::size_t>(x)], bin));
-  std::uint32_t sum = 0, n = 0;
+  std::uint32_t busiest = 0;
   for (int dy = -1; dy <= 1; ++dy)
-    for (int dx = -1; dx <= 1; ++dx) {
-      if ((dx == 0 && dy == 0) || !geometry_.contains(x + dx, y + dy)) continue;
-      sum += count_at(cells_[static_cast<std::size_t>(y + dy) * width + static_cast<std::size_t>(x + dx)], bin);
-      ++n;
-    }
-  around = n ? static_cast<float>(sum) / static_cast<float>(n) : 0.f;
+    for (int dx = -1; dx <= 1; ++dx)
+      if ((dx != 0 || dy != 0) && geometry_.contains(x + dx, y + dy))
+        busiest = std::max(busiest, count_at(cells_[static_cast<std::size_t>(y + dy) * width + static_cast<std::size_t>(x + dx)], bin));
+  around = static_cast<float>(busiest);
 }
 
 void PixelActivity::measure(std::span<const Event> events, std::span<float> own, std::span<float> around) {

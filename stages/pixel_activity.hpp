@@ -1,9 +1,10 @@
 // How busy an event's own pixel has been against its neighbours, over a long window: the mark of
 // a hot pixel, which fires far more often than the pixels around it for as long as it is watched,
 // where an edge passing fires a pixel and its neighbours alike. Per event: `own`, the events its
-// pixel had in the current and the previous bin of `bin_us` before it, and `around`, the mean of
-// that count over its 8 neighbours (those inside the sensor). Counted over the whole sensor in
-// stream order, like the noise rate and the support counts.
+// pixel had in the current and the previous bin of `bin_us` before it, and `around`, the largest
+// of that count among its 8 neighbours (those inside the sensor): along an edge at least one
+// neighbour fires as often as the pixel does, while nothing around a hot pixel keeps up with it.
+// Counted over the whole sensor in stream order, like the noise rate and the support counts.
 //
 // Promises: an event's values depend on the events before it in stream order and on nothing after
 // it; a probe (measure_probe) reads without counting. Events outside the geometry get 0 and

@@ -1,8 +1,9 @@
 // Pixel activity (stages/pixel_activity.hpp): equal to a direct count over the pixel's and its
-// neighbours' earlier events in the current and the previous bin, for any cut of the stream;
+// busiest neighbour's earlier events in the current and the previous bin, for any cut of the stream;
 // probes read without counting; events outside the sensor count nothing; a hot pixel stands out.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <random>
 
 #include "stages/pixel_activity.hpp"
@@ -39,11 +40,11 @@ TEST(PixelActivity, EqualsADirectCountOfTheLastTwoBinsForAnyCut) {
         continue;
       }
       ASSERT_EQ(own[i], static_cast<float>(direct(i, e.x, e.y))) << "event " << i << " cut " << cut;
-      std::uint32_t sum = 0, pixels = 0;
+      std::uint32_t busiest = 0;
       for (int dy = -1; dy <= 1; ++dy)
         for (int dx = -1; dx <= 1; ++dx)
-          if ((dx || dy) && g.contains(e.x + dx, e.y + dy)) sum += direct(i, e.x + dx, e.y + dy), ++pixels;
-      ASSERT_FLOAT_EQ(around[i], static_cast<float>(sum) / static_cast<float>(pixels)) << "event " << i << " cut " << cut;
+          if ((dx || dy) && g.contains(e.x + dx, e.y + dy)) busiest = std::max(busiest, direct(i, e.x + dx, e.y + dy));
+      ASSERT_EQ(around[i], static_cast<float>(busiest)) << "event " << i << " cut " << cut;
     }
   }
 }
@@ -63,7 +64,7 @@ TEST(PixelActivity, ProbesReadWithoutCountingAndAHotPixelStandsOut) {
   activity.measure_probe(Event{199'500, 10, 10, 1}, again_own, again_around);
   EXPECT_EQ(probe_own, again_own);
   EXPECT_EQ(probe_own, 200.f);  // every event of the hot pixel in the two bins of 100 ms
-  EXPECT_FLOAT_EQ(probe_around, 10.f / 8.f);
+  EXPECT_EQ(probe_around, 10.f);  // the busiest neighbour, (11, 10)
   EXPECT_GT(own.back() + 1, 8 * (around.back() + 1));
   EXPECT_THROW(PixelActivity(g, 0), std::invalid_argument);
   EXPECT_THROW(PixelActivity(Geometry{}, 10), std::invalid_argument);
