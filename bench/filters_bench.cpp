@@ -5,7 +5,7 @@
 #include <benchmark/benchmark.h>
 
 #include "bench/demo_recording.hpp"
-#include "bench/shipped_calibration.hpp"
+#include "bench/shipped_model.hpp"
 #include "pipeline/denoiser.hpp"
 #include "stages/filters/event_filter.hpp"
 
@@ -41,15 +41,15 @@ BENCHMARK_CAPTURE(BM_Filter, refractory, "refractory")->Unit(benchmark::kMillise
 BENCHMARK_CAPTURE(BM_Filter, hotpixel, "hotpixel")->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Filter, hotpixel_stcf, "hotpixel,stcf")->Unit(benchmark::kMillisecond);
 
-// The streaming pipeline on the caller's thread alone (threads 1, batch 256): the model (7Q, 2+2
-// layers, random weights: the speed of the architecture, not of a trained model), with and without
-// the noise calibration (whose rate estimate runs in the pipeline), or a filter.
+// The streaming pipeline on the caller's thread alone (threads 1, batch 256): the paper's network
+// (7Q, 2+2 layers, random weights: the speed of the architecture, not of a trained model), the
+// shipped model's form (what it reads beside its graph, measured in the pipeline, and how it
+// decides; random weights), or a filter.
 void BM_Pipeline(benchmark::State& state, const char* what) {
   const auto& events = recording();
   const std::string spec = what;
-  evd::ModelSpec model_spec;
-  if (spec == "model-calibrated") model_spec.calibration = evd::bench::shipped_calibration();
-  const auto model = std::make_shared<const evd::GnnTransformer>(evd::GnnTransformer::random(model_spec, 7));
+  const auto model = std::make_shared<const evd::GnnTransformer>(spec == "model-shipped" ? evd::bench::shipped_form()
+                                                                                         : evd::GnnTransformer::random(evd::ModelSpec{}, 7));
   std::uint64_t kept = 0;
   for (auto _ : state) {
     state.PauseTiming();
@@ -67,7 +67,7 @@ void BM_Pipeline(benchmark::State& state, const char* what) {
   state.SetItemsProcessed(static_cast<std::int64_t>(events.size() * state.iterations()));
 }
 BENCHMARK_CAPTURE(BM_Pipeline, model, "model")->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_Pipeline, model_calibrated, "model-calibrated")->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Pipeline, model_shipped, "model-shipped")->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Pipeline, baf, "baf")->Unit(benchmark::kMillisecond);
 
 // The floor a 3x3 timestamp filter can reach here: a bare loop with no score, no validity check

@@ -1,17 +1,19 @@
 // The stages one by one, on the real DAVIS346 recording (or a synthetic stream without it):
-// index insert + query, graph building, the stream noise rate, and inference per batch size,
-// with and without the noise calibration.
+// index insert + query, graph building, the stream noise rate, support counts and pixel activity,
+// all the shipped model's stream measures, and inference per batch size, for the paper's network
+// and the shipped model's form.
 // Run: build/bench/evdenoise_bench_stages
 #include <benchmark/benchmark.h>
 
-#include <optional>
 
 #include "bench/demo_recording.hpp"
-#include "bench/shipped_calibration.hpp"
+#include "bench/shipped_model.hpp"
 
 #include "model/gnn_transformer.hpp"
 #include "stages/graph_builder.hpp"
 #include "stages/noise_rate.hpp"
+#include "stages/pixel_activity.hpp"
+#include "stages/stream_measures.hpp"
 #include "stages/support_counts.hpp"
 #include "stages/shard_stage.hpp"
 
@@ -72,11 +74,12 @@ void BM_NoiseRate(benchmark::State& state) {
 }
 BENCHMARK(BM_NoiseRate)->Unit(benchmark::kMillisecond);
 
-// The support counts of the shipped model's calibration, over the whole sensor in stream order;
-// the argument is the square's radius (the shipped one's, and its neighbours).
+// The support counts of the standard square and windows (those of the shipped model), over the
+// whole sensor in stream order; the argument is the square's radius (the standard one's, and its
+// neighbours).
 void BM_SupportCounts(benchmark::State& state) {
   const auto& events = recording();
-  evd::SupportCountParams params = evd::bench::shipped_calibration().support;
+  evd::SupportCountParams params = evd::SupportCountParams::standard();
   params.radius = static_cast<int>(state.range(0));
   std::vector<std::uint8_t> counts(events.size() * params.windows());
   for (auto _ : state) {
@@ -91,29 +94,63 @@ void BM_SupportCounts(benchmark::State& state) {
 }
 BENCHMARK(BM_SupportCounts)->ArgName("radius")->DenseRange(2, 4)->Unit(benchmark::kMillisecond);
 
-// Arguments: batch size, and 1 for the noise calibration (the shipped model's form).
+// The pixel activity over the whole sensor in stream order.
+void BM_PixelActivity(benchmark::State& state) {
+  const auto& events = recording();
+  std::vector<float> own(events.size()), around(events.size());
+  for (auto _ : state) {
+    evd::PixelActivity activity(kGeometry);
+    for (std::size_t start = 0; start < events.size(); start += 512) {
+      const std::size_t n = std::min<std::size_t>(512, events.size() - start);
+      activity.measure(std::span(events).subspan(start, n), std::span(own).subspan(start, n), std::span(around).subspan(start, n));
+    }
+    benchmark::DoNotOptimize(own.data());
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(events.size() * state.iterations()));
+}
+BENCHMARK(BM_PixelActivity)->Unit(benchmark::kMillisecond);
+
+// Everything the shipped model reads beside its graph, as the pipeline measures it before the
+// shards (rates, support counts, pixel activity; with its probes when it has an operating point).
+void BM_StreamMeasures(benchmark::State& state) {
+  const auto& events = recording();
+  const evd::ModelSpec& spec = evd::bench::shipped_model().spec();
+  const std::uint32_t every = spec.operating_point ? spec.operating_point->probe_every : 0;
+  evd::EventMeasures measures, probe_measures;
+  for (auto _ : state) {
+    evd::StreamMeter meter(kGeometry, spec.measures());
+    for (std::size_t start = 0; start < events.size(); start += 512) {
+      const std::size_t n = std::min<std::size_t>(512, events.size() - start);
+      std::vector<evd::Probe> probes;
+      for (std::size_t i = 0; every && i < n; i += every) probes.push_back({evd::probe_at(start + i, events[start + i].t, kGeometry), static_cast<std::uint32_t>(i), 1.f});
+      meter.measure(std::span(events).subspan(start, n), probes, measures, probe_measures);
+      benchmark::DoNotOptimize(measures.noise_rate.data());
+    }
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(events.size() * state.iterations()));
+}
+BENCHMARK(BM_StreamMeasures)->Unit(benchmark::kMillisecond);
+
+// Arguments: batch size, and 1 for the shipped model's form (what it reads beside its graph).
 void BM_Inference(benchmark::State& state) {
   const auto batch_size = static_cast<std::size_t>(state.range(0));
-  evd::ModelSpec spec;  // 7Q, 2 + 2 layers
-  if (state.range(1)) spec.calibration = evd::bench::shipped_calibration();
-  const evd::GnnTransformer model = evd::GnnTransformer::random(spec, 1);
+  const evd::GnnTransformer model = state.range(1) ? evd::bench::shipped_form() : evd::GnnTransformer::random(evd::ModelSpec{}, 1);
+  const evd::ModelSpec& spec = model.spec();
   // Real graphs: the first events of the recording with their neighbours.
   const auto& events = recording();
   evd::NeighbourhoodIndex index(kGeometry, kWindow);
   std::vector<evd::Neighbour> out;
   evd::GraphBatch batch;
-  const std::size_t windows = spec.calibration ? spec.calibration->support.windows() : 0;
-  batch.reset(kWindow.N_max, batch_size, windows);
-  std::vector<std::uint8_t> counts(windows);
-  std::optional<evd::SupportCounter> counter;
-  if (windows > 0) counter.emplace(kGeometry, spec.calibration->support);
+  const evd::MeasureSpec measured = spec.measures();
+  batch.reset(kWindow.N_max, batch_size, measured.support.windows());
+  evd::StreamMeter meter(kGeometry, measured);
+  evd::EventMeasures measures, none;
   for (std::size_t i = 0; batch.size < batch_size; ++i) {
     const evd::Event& e = events[20'000 + i];
     index.query(e, out);
     evd::GraphBuilder(kWindow).append(batch, e, out);
-    batch.noise_rate[batch.size - 1] = 1.f + static_cast<float>(i % 7);
-    if (counter) counter->count(std::span(&e, 1), counts);
-    for (std::size_t d = 0; d < windows; ++d) batch.support_counts[d * batch.capacity + batch.size - 1] = counts[d];
+    meter.measure(std::span(&e, 1), {}, measures, none);
+    if (measured.any()) evd::copy_measures(measures, 0, batch, batch.size - 1);
     index.insert(e);
   }
   std::vector<float> p(batch_size);
@@ -123,7 +160,7 @@ void BM_Inference(benchmark::State& state) {
   }
   state.SetItemsProcessed(static_cast<std::int64_t>(batch_size * state.iterations()));
 }
-BENCHMARK(BM_Inference)->ArgNames({"batch", "calibrated"})->ArgsProduct({{1, 16, 64, 256, 1024, 4096}, {0}})->Args({256, 1})->Args({4096, 1});
+BENCHMARK(BM_Inference)->ArgNames({"batch", "shipped"})->ArgsProduct({{1, 16, 64, 256, 1024, 4096}, {0}})->Args({256, 1})->Args({4096, 1});
 
 }  // namespace
 

@@ -195,6 +195,13 @@ void GnnTransformer::build_from_tensors(const std::string& origin) {
   if (spec_.stream_inputs) {
     stream1_ = linear("stream_inputs.linear1");
     stream2_ = linear("stream_inputs.linear2");
+    for (int c = 0; c < 256; ++c) {
+      log_count_plus_one_[static_cast<std::size_t>(c)] = std::log(static_cast<float>(c) + 1.f);
+      log_count_plus_half_[static_cast<std::size_t>(c)] = std::log(static_cast<float>(c) + 0.5f);
+    }
+    const SupportCountParams& support = spec_.stream_inputs->measures.support;
+    chance_per_rate_.clear();
+    for (const auto w : support.windows_us) chance_per_rate_.push_back(0.5f * static_cast<float>(support.max_count()) * static_cast<float>(w) * 1e-6f);
   }
   encoder_.clear();
   decoder_.clear();
@@ -306,7 +313,7 @@ EIGEN_STRONG_INLINE Lane sigmoid(const Lane& z) { return 1.f / (1.f + (-z).exp()
 
 template <int Q, bool P, int E>
 // flatten: GCC leaves the layer helpers out of line otherwise, and their calls cost a third.
-__attribute__((flatten)) void GnnTransformer::score_tiles(const GraphBatch& batch, float* p_real, Trace* trace) const {
+__attribute__((flatten)) void GnnTransformer::score_tiles(const GraphBatch& batch, float* p_real, Trace* trace, bool as_logit) const {
   constexpr int K = Q + (P ? 1 : 0);  // quantities per node; E: the width of h and the transformer
   const std::size_t stride = batch.capacity;
   const int n_max = batch.max_nodes;
@@ -423,40 +430,81 @@ __attribute__((flatten)) void GnnTransformer::score_tiles(const GraphBatch& batc
         }
       }
     }
-    const Lane p = 1.f / (1.f + minus_z.exp());
+    const Lane p = as_logit ? Lane(-minus_z) : Lane(1.f / (1.f + minus_z.exp()));
     for (std::size_t e = 0; e < valid; ++e) p_real[first + e] = p[static_cast<Eigen::Index>(e)];
   }
 }
 
 // The stream inputs' contribution to the logits of one tile: their features through two ReLU
 // layers, into the classifier's columns after the transformer's.
-void GnnTransformer::add_stream_inputs(const GraphBatch& batch, std::size_t first, std::array<Eigen::Array<float, GraphBatch::kTile, 1>, 2>& logits) const {
-  using L = Eigen::Array<float, GraphBatch::kTile, 1>;
-  const StreamInputSpec& in = *spec_.stream_inputs;
-  const auto lane = [&](const std::vector<float>& v) { return L(Eigen::Map<const L>(v.data() + first)); };
-  std::vector<L> counts(in.measures.support.windows());
-  for (std::size_t d = 0; d < counts.size(); ++d)
-    for (std::size_t e = 0; e < GraphBatch::kTile; ++e)
-      counts[d][static_cast<Eigen::Index>(e)] = static_cast<float>(batch.support_counts[d * batch.capacity + first + e]);
-  std::vector<L> features;
-  stream_features<L>(in, lane(batch.noise_rate).max(0.f), lane(batch.event_rate).max(0.f), counts, lane(batch.activity_own).max(0.f),
-                     lane(batch.activity_around).max(0.f), features);
-  const auto layer = [](const Affine& f, const std::vector<L>& x) {
-    std::vector<L> y(static_cast<std::size_t>(f.w.rows()));
-    for (Eigen::Index i = 0; i < f.w.rows(); ++i) {
-      L acc = L::Constant(f.b[i]);
-      for (Eigen::Index j = 0; j < f.w.cols(); ++j) acc += f.w(i, j) * x[static_cast<std::size_t>(j)];
-      y[static_cast<std::size_t>(i)] = acc.max(0.f);
-    }
-    return y;
-  };
-  const std::vector<L> hidden = layer(stream2_, layer(stream1_, features));
-  const Eigen::Index width = classifier_.w.cols() - static_cast<Eigen::Index>(hidden.size());
-  for (std::size_t k = 0; k < 2; ++k)
-    for (std::size_t h = 0; h < hidden.size(); ++h) logits[k] += classifier_.w(static_cast<Eigen::Index>(k), width + static_cast<Eigen::Index>(h)) * hidden[h];
+namespace {
+
+// y = relu(W x + b) for 16 events at a time; H outputs, or any number with H = 0.
+template <int H>
+EIGEN_STRONG_INLINE void dense_relu_tiles(const Eigen::MatrixXf& w, const Eigen::VectorXf& b, const Lane* x, Lane* y) {
+  const Eigen::Index rows = H > 0 ? H : w.rows();
+  std::array<Lane, (H > 0 ? H : 1)> acc;
+  Lane* out = H > 0 ? acc.data() : y;
+  for (Eigen::Index i = 0; i < rows; ++i) out[i] = Lane::Constant(b[i]);
+  for (Eigen::Index j = 0; j < w.cols(); ++j) {
+    const float* column = w.data() + j * rows;
+    const Lane xj = x[j];
+    for (Eigen::Index i = 0; i < rows; ++i) out[i] += column[i] * xj;
+  }
+  for (Eigen::Index i = 0; i < rows; ++i) y[i] = out[i].max(0.f);
 }
 
-void GnnTransformer::score(const GraphBatch& batch, float* p_real, Trace* trace) const {
+}  // namespace
+
+template <int H>
+void GnnTransformer::dense_relu(const Affine& f, const Eigen::Array<float, GraphBatch::kTile, 1>* x, Eigen::Array<float, GraphBatch::kTile, 1>* y) {
+  dense_relu_tiles<H>(f.w, f.b, x, y);
+}
+
+void GnnTransformer::add_stream_inputs(const GraphBatch& batch, std::size_t first, std::array<Eigen::Array<float, GraphBatch::kTile, 1>, 2>& logits) const {
+  using L = Eigen::Array<float, GraphBatch::kTile, 1>;
+  using Counts = Eigen::Array<std::uint8_t, GraphBatch::kTile, 1>;
+  const StreamInputSpec& in = *spec_.stream_inputs;
+  const auto lane = [&](const std::vector<float>& v) -> L { return L(Eigen::Map<const L>(v.data() + first)).max(0.f); };
+  // stream_features() computed with fewer logarithms, the same numbers up to rounding (the parity
+  // tests hold it to libtorch's): a count's ln(1 + c) and ln(c + 0.5) come from tables, so that
+  // only ln(lambda + 0.5) is left per window. Fixed arrays on the stack: this runs once per 16
+  // events, where an allocation would cost more than the arithmetic.
+  const std::size_t D = in.measures.support.windows();
+  std::array<L, StreamInputSpec::kMaxFeatures> x;
+  const L rate = lane(batch.noise_rate);
+  x[0] = (rate + 0.1f).log();
+  x[1] = (lane(batch.event_rate) + 0.1f).log();
+  for (std::size_t d = 0; d < D; ++d) {
+    const Counts c = Eigen::Map<const Counts>(batch.support_counts.data() + d * batch.capacity + first);
+    for (Eigen::Index e = 0; e < static_cast<Eigen::Index>(GraphBatch::kTile); ++e) {
+      x[2 + d][e] = log_count_plus_one_[c[e]];
+      x[2 + D + d][e] = log_count_plus_half_[c[e]];
+    }
+    x[2 + D + d] -= (rate * chance_per_rate_[d] + 0.5f).log();
+  }
+  x[2 + 2 * D] = (lane(batch.activity_own) + 1.f).log();
+  x[3 + 2 * D] = x[2 + 2 * D] - (lane(batch.activity_around) + 1.f).log();
+  std::array<L, StreamInputSpec::kMaxHidden> first_layer, second_layer;
+  // Input by input across all outputs: independent sums in registers (the width is a template
+  // parameter), so that the multiply-adds do not wait on each other, and each column of the
+  // column-major weights read in order.
+  const auto layer = [&](const Affine& f, const L* input, L* y) {
+    switch (f.w.rows()) {
+      case 8: return dense_relu<8>(f, input, y);
+      case 16: return dense_relu<16>(f, input, y);
+      case 32: return dense_relu<32>(f, input, y);
+      default: return dense_relu<0>(f, input, y);
+    }
+  };
+  layer(stream1_, x.data(), first_layer.data());
+  layer(stream2_, first_layer.data(), second_layer.data());
+  const Eigen::Index hidden = stream2_.w.rows(), width = classifier_.w.cols() - hidden;
+  for (std::size_t k = 0; k < 2; ++k)
+    for (Eigen::Index h = 0; h < hidden; ++h) logits[k] += classifier_.w(static_cast<Eigen::Index>(k), width + h) * second_layer[static_cast<std::size_t>(h)];
+}
+
+void GnnTransformer::score(const GraphBatch& batch, float* p_real, Trace* trace, bool as_logit) const {
   if (batch.size == 0) return;
   if (batch.capacity % GraphBatch::kTile != 0 || batch.max_nodes != spec_.N_max)
     throw std::invalid_argument("score: a batch of " + std::to_string(batch.max_nodes) + " nodes per graph for a model of " + std::to_string(spec_.N_max));
@@ -471,24 +519,24 @@ void GnnTransformer::score(const GraphBatch& batch, float* p_real, Trace* trace)
     trace->logits.resize(2 * batch.size);
   }
   switch (spec_.embedding) {
-    case 16: return score_with_width<16>(batch, p_real, trace);
-    case 32: return score_with_width<32>(batch, p_real, trace);
-    default: return score_with_width<0>(batch, p_real, trace);
+    case 16: return score_with_width<16>(batch, p_real, trace, as_logit);
+    case 32: return score_with_width<32>(batch, p_real, trace, as_logit);
+    default: return score_with_width<0>(batch, p_real, trace, as_logit);
   }
 }
 
 template <int E>
-void GnnTransformer::score_with_width(const GraphBatch& batch, float* p_real, Trace* trace) const {
+void GnnTransformer::score_with_width(const GraphBatch& batch, float* p_real, Trace* trace, bool as_logit) const {
   // E = 0: the paper's width, k, which depends on the subset.
   switch (spec_.quantities * 2 + (spec_.polarity ? 1 : 0)) {
-    case 6: return score_tiles<3, false, E ? E : 3>(batch, p_real, trace);
-    case 7: return score_tiles<3, true, E ? E : 4>(batch, p_real, trace);
-    case 8: return score_tiles<4, false, E ? E : 4>(batch, p_real, trace);
-    case 9: return score_tiles<4, true, E ? E : 5>(batch, p_real, trace);
-    case 12: return score_tiles<6, false, E ? E : 6>(batch, p_real, trace);
-    case 13: return score_tiles<6, true, E ? E : 7>(batch, p_real, trace);
-    case 14: return score_tiles<7, false, E ? E : 7>(batch, p_real, trace);
-    default: return score_tiles<7, true, E ? E : 8>(batch, p_real, trace);
+    case 6: return score_tiles<3, false, E ? E : 3>(batch, p_real, trace, as_logit);
+    case 7: return score_tiles<3, true, E ? E : 4>(batch, p_real, trace, as_logit);
+    case 8: return score_tiles<4, false, E ? E : 4>(batch, p_real, trace, as_logit);
+    case 9: return score_tiles<4, true, E ? E : 5>(batch, p_real, trace, as_logit);
+    case 12: return score_tiles<6, false, E ? E : 6>(batch, p_real, trace, as_logit);
+    case 13: return score_tiles<6, true, E ? E : 7>(batch, p_real, trace, as_logit);
+    case 14: return score_tiles<7, false, E ? E : 7>(batch, p_real, trace, as_logit);
+    default: return score_tiles<7, true, E ? E : 8>(batch, p_real, trace, as_logit);
   }
 }
 

@@ -80,8 +80,9 @@ class GnnTransformer {
   struct Trace {
     std::vector<float> h, logits;
   };
-  // Writes p(real) for events [0, batch.size) of `batch` into `p_real`.
-  void score(const GraphBatch& batch, float* p_real, Trace* trace = nullptr) const;
+  // Writes p(real) for events [0, batch.size) of `batch` into `p_real`, or with `as_logit` its
+  // logit ln(p / (1 - p)), as exactly as the model computes it (a probability near 1 loses it).
+  void score(const GraphBatch& batch, float* p_real, Trace* trace = nullptr, bool as_logit = false) const;
 
  private:
   struct Affine {
@@ -101,15 +102,19 @@ class GnnTransformer {
   };
   void build_from_tensors(const std::string& origin);
   template <int E>
-  void score_with_width(const GraphBatch& batch, float* p_real, Trace* trace) const;
+  void score_with_width(const GraphBatch& batch, float* p_real, Trace* trace, bool as_logit) const;
   template <int Q, bool P, int E>
-  void score_tiles(const GraphBatch& batch, float* p_real, Trace* trace) const;
+  void score_tiles(const GraphBatch& batch, float* p_real, Trace* trace, bool as_logit) const;
   void add_stream_inputs(const GraphBatch& batch, std::size_t first, std::array<Eigen::Array<float, GraphBatch::kTile, 1>, 2>& logits) const;
+  template <int H>
+  static void dense_relu(const Affine& f, const Eigen::Array<float, GraphBatch::kTile, 1>* x, Eigen::Array<float, GraphBatch::kTile, 1>* y);
 
   ModelSpec spec_;
   TensorFile tensors_;
   Affine eventconv_, target_, classifier_;
   Affine stream1_, stream2_;  // the stream inputs' layers, when the model has them
+  std::array<float, 256> log_count_plus_one_{}, log_count_plus_half_{};  // ln(1 + c), ln(c + 0.5) of a support count
+  std::vector<float> chance_per_rate_;  // lambda_d / r per window
   std::vector<EncoderLayer> encoder_;
   std::vector<DecoderLayer> decoder_;
   Norm encoder_norm_, decoder_norm_;

@@ -44,7 +44,7 @@ std::optional<StreamInputSpec> StreamInputSpec::from_metadata(const std::map<std
   if (!meta.count("stream_inputs_hidden")) return std::nullopt;
   StreamInputSpec s;
   s.hidden = static_cast<int>(integer(meta, "stream_inputs_hidden"));
-  if (s.hidden < 1 || s.hidden > 64) throw std::invalid_argument("metadata 'stream_inputs_hidden' must be 1..64");
+  if (s.hidden < 1 || s.hidden > kMaxHidden) throw std::invalid_argument("metadata 'stream_inputs_hidden' must be 1..64");
   s.measures.noise_rate = s.measures.event_rate = true;
   s.measures.rate.support_us = integer(meta, "stream_noise_support_us");
   s.measures.rate.window_us = integer(meta, "stream_noise_window_us");

@@ -24,7 +24,9 @@
 namespace evd {
 
 struct StreamInputSpec {
-  int hidden = 16;       // units of each of the two layers the features go through
+  static constexpr int kMaxFeatures = 4 + 2 * static_cast<int>(SupportCountParams::kMaxWindows);
+  static constexpr int kMaxHidden = 64;
+  int hidden = 16;       // units of each of the two layers the features go through, 1..kMaxHidden
   MeasureSpec measures;  // noise and event rate, support counts, pixel activity: how they are taken
   int features() const { return 4 + 2 * static_cast<int>(measures.support.windows()); }
   bool operator==(const StreamInputSpec&) const = default;
@@ -39,23 +41,23 @@ struct StreamInputSpec {
 };
 
 // The features above for arrays A of events (Eigen arrays or torch tensors: anything with
-// elementwise +, -, *, / by arrays and floats, and .log()), into `out` (features() of them).
+// elementwise +, -, *, / by arrays and floats, and .log()): `counts` holds one array per window,
+// `out` receives features() of them, in the order above.
 template <class A>
-void stream_features(const StreamInputSpec& spec, const A& noise_rate, const A& event_rate, const std::vector<A>& counts, const A& own,
-                     const A& around, std::vector<A>& out) {
-  out.clear();
-  out.push_back((noise_rate + 0.1f).log());
-  out.push_back((event_rate + 0.1f).log());
+void stream_features(const StreamInputSpec& spec, const A& noise_rate, const A& event_rate, const A* counts, const A& own, const A& around, A* out) {
   const auto& windows = spec.measures.support.windows_us;
+  const std::size_t D = windows.size();
+  out[0] = (noise_rate + 0.1f).log();
+  out[1] = (event_rate + 0.1f).log();
   const float half_square = 0.5f * static_cast<float>(spec.measures.support.max_count());
-  for (std::size_t d = 0; d < windows.size(); ++d) out.push_back((counts[d] + 1.f).log());
-  for (std::size_t d = 0; d < windows.size(); ++d) {
+  for (std::size_t d = 0; d < D; ++d) out[2 + d] = (counts[d] + 1.f).log();
+  for (std::size_t d = 0; d < D; ++d) {
     const A chance = noise_rate * (half_square * static_cast<float>(windows[d]) * 1e-6f);
-    out.push_back(((counts[d] + 0.5f) / (chance + 0.5f)).log());
+    out[2 + D + d] = ((counts[d] + 0.5f) / (chance + 0.5f)).log();
   }
   const A own_log = (own + 1.f).log();
-  out.push_back(own_log);
-  out.push_back(own_log - (around + 1.f).log());
+  out[2 + 2 * D] = own_log;
+  out[3 + 2 * D] = own_log - (around + 1.f).log();
 }
 
 }  // namespace evd

@@ -154,7 +154,8 @@ struct Denoiser::Impl {
           std::vector<float> p;
           for (auto& batch : part->batches) {
             p.resize(batch.graphs.size);
-            model->score(batch.graphs, p.data());
+            // At an adaptive operating point the in-order node decides from the logits.
+            model->score(batch.graphs, p.data(), nullptr, adaptive != nullptr);
             for (std::size_t j = 0; j < batch.index.size(); ++j) {
               const std::uint32_t at = batch.index[j];
               if (at & ShardBatches::kProbe) {
@@ -163,7 +164,7 @@ struct Denoiser::Impl {
               }
               Decision& d = part->chunk->decisions[at];
               d.score = p[j];
-              d.keep = p[j] >= threshold;
+              d.keep = !adaptive && p[j] >= threshold;  // at an adaptive operating point: decided in order
             }
           }
           return part;
@@ -188,20 +189,20 @@ struct Denoiser::Impl {
     flow::make_edge(flow::output_port<0>(*collect), *output_order);
   }
 
-  // The chunk's decisions at the stream's operating point, its probes counted where they fall.
+  // The chunk's decisions at the stream's operating point, its probes counted where they fall;
+  // inference left the events' and probes' logits in their scores.
   void decide_adaptively(WorkChunk& c) {
-    const auto logit = [](float p) { return std::log(p) - std::log1p(-p); };  // +-inf at 0 and 1: the threshold clamps
     std::size_t j = 0;
     for (std::size_t i = 0; i < c.events.size(); ++i) {
-      for (; j < c.probes.size() && c.probes[j].before <= i; ++j) adaptive->probe(logit(c.probe_scores[j]), c.probes[j].weight_us);
+      for (; j < c.probes.size() && c.probes[j].before <= i; ++j) adaptive->probe(c.probe_scores[j], c.probes[j].weight_us);
       Decision& d = c.decisions[i];
       if (!d.valid) continue;
-      const float z = logit(d.score), cut = adaptive->cut();
+      const float z = d.score, cut = adaptive->cut();
       d.keep = adaptive->decide(z, c.events[i].t);
       // The score whose 0.5 is the decision: p(real) against this stream's operating point.
       d.score = 1.f / (1.f + std::exp(cut - std::clamp(z, -AdaptiveThreshold::kLogitRange, AdaptiveThreshold::kLogitRange)));
     }
-    for (; j < c.probes.size(); ++j) adaptive->probe(logit(c.probe_scores[j]), c.probes[j].weight_us);
+    for (; j < c.probes.size(); ++j) adaptive->probe(c.probe_scores[j], c.probes[j].weight_us);
   }
 
   void finish(const WorkChunkPtr& c) {

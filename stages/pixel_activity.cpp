@@ -13,23 +13,33 @@ std::int64_t bin_of(std::int64_t t, std::int64_t bin_us) { return t >= 0 ? t / b
 PixelActivity::PixelActivity(const Geometry& geometry, std::int64_t bin_us) : geometry_(geometry), bin_us_(bin_us) {
   if (!geometry.known()) throw std::invalid_argument("pixel activity needs the sensor geometry");
   if (bin_us < 1) throw std::invalid_argument("pixel activity: the bin must be positive");
-  cells_.resize(static_cast<std::size_t>(geometry.width) * static_cast<std::size_t>(geometry.height));
+  stride_ = static_cast<std::size_t>(geometry.width) + 2;
+  cells_.resize(stride_ * (static_cast<std::size_t>(geometry.height) + 2));
 }
 
-std::uint32_t PixelActivity::count_at(const Cell& c, std::int64_t bin) const {
-  if (c.bin == bin) return c.current + c.previous;
-  if (c.bin == bin - 1) return c.current;
-  return 0;
+inline std::uint32_t PixelActivity::count_at(const Cell& c, std::uint32_t bin) {
+  const std::uint32_t behind = bin - c.bin;  // 0: this bin, 1: the one before, else older (or never)
+  return (behind == 0 ? std::uint32_t{c.previous} : 0u) + (behind <= 1 ? std::uint32_t{c.current} : 0u);
 }
 
-void PixelActivity::values(int x, int y, std::int64_t bin, float& own, float& around) const {
-  const auto width = static_cast<std::size_t>(geometry_.width);
-  own = static_cast<float>(count_at(cells_[static_cast<std::size_t>(y) * width + static_cast<std::size_t>(x)], bin));
-  std::uint32_t busiest = 0;
-  for (int dy = -1; dy <= 1; ++dy)
-    for (int dx = -1; dx <= 1; ++dx)
-      if ((dx != 0 || dy != 0) && geometry_.contains(x + dx, y + dy))
-        busiest = std::max(busiest, count_at(cells_[static_cast<std::size_t>(y + dy) * width + static_cast<std::size_t>(x + dx)], bin));
+std::uint32_t PixelActivity::bin_at(std::int64_t t) {
+  const std::int64_t b = bin_of(t, bin_us_);
+  if (!started_) {
+    first_bin_ = b - 2;
+    started_ = true;
+  }
+  return static_cast<std::uint32_t>(b - first_bin_);
+}
+
+void PixelActivity::values(std::size_t at, std::uint32_t bin, float& own, float& around) const {
+  const Cell* above = &cells_[at - stride_ - 1];
+  const Cell* row = &cells_[at - 1];
+  const Cell* below = &cells_[at + stride_ - 1];
+  own = static_cast<float>(count_at(row[1], bin));
+  // The eight neighbours written out: no branch, and the compiler keeps the counts in registers.
+  const std::uint32_t busiest =
+      std::max({count_at(above[0], bin), count_at(above[1], bin), count_at(above[2], bin), count_at(row[0], bin), count_at(row[2], bin),
+                count_at(below[0], bin), count_at(below[1], bin), count_at(below[2], bin)});
   around = static_cast<float>(busiest);
 }
 
@@ -41,24 +51,25 @@ void PixelActivity::measure(std::span<const Event> events, std::span<float> own,
       own[i] = around[i] = 0.f;
       continue;
     }
-    const std::int64_t bin = bin_of(e.t, bin_us_);
-    values(e.x, e.y, bin, own[i], around[i]);
-    Cell& c = cells_[static_cast<std::size_t>(e.y) * static_cast<std::size_t>(geometry_.width) + static_cast<std::size_t>(e.x)];
+    const std::uint32_t bin = bin_at(e.t);
+    const std::size_t at = cell_of(e.x, e.y);
+    values(at, bin, own[i], around[i]);
+    Cell& c = cells_[at];
     if (c.bin != bin) {
       c.previous = c.bin == bin - 1 ? c.current : 0;
       c.current = 0;
       c.bin = bin;
     }
-    ++c.current;
+    if (c.current != 0xffff) ++c.current;
   }
 }
 
 void PixelActivity::measure_probe(const Event& e, float& own, float& around) const {
-  if (!geometry_.contains(e.x, e.y)) {
+  if (!started_ || !geometry_.contains(e.x, e.y)) {
     own = around = 0.f;
     return;
   }
-  values(e.x, e.y, bin_of(e.t, bin_us_), own, around);
+  values(cell_of(e.x, e.y), static_cast<std::uint32_t>(bin_of(e.t, bin_us_) - first_bin_), own, around);
 }
 
 }  // namespace evd

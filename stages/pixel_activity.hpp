@@ -31,16 +31,23 @@ class PixelActivity {
   void measure_probe(const Event& e, float& own, float& around) const;
 
  private:
+  // 8 bytes a pixel, so that a 3x3 block spans three cache lines. Bins are counted from two
+  // before the first event's, so that 0 means never; counts saturate at 65535.
   struct Cell {
-    std::int64_t bin = -2;  // the bin `current` counts; older than any
-    std::uint32_t current = 0, previous = 0;
+    std::uint32_t bin = 0;  // the bin `current` counts
+    std::uint16_t current = 0, previous = 0;
   };
-  std::uint32_t count_at(const Cell& c, std::int64_t bin) const;  // events in bins `bin` - 1 and `bin`
-  void values(int x, int y, std::int64_t bin, float& own, float& around) const;
+  static std::uint32_t count_at(const Cell& c, std::uint32_t bin);  // events in bins `bin` - 1 and `bin`
+  void values(std::size_t at, std::uint32_t bin, float& own, float& around) const;
+  std::uint32_t bin_at(std::int64_t t);  // relative to the first event's bin, which it sets
+  std::size_t cell_of(int x, int y) const { return static_cast<std::size_t>(y + 1) * stride_ + static_cast<std::size_t>(x + 1); }
 
   Geometry geometry_;
   std::int64_t bin_us_;
-  std::vector<Cell> cells_;
+  std::int64_t first_bin_ = 0;
+  bool started_ = false;
+  std::size_t stride_;
+  std::vector<Cell> cells_;  // padded by one pixel of never-firing cells on every side
 };
 
 }  // namespace evd

@@ -110,10 +110,10 @@ torch::Tensor TorchGnnTransformerImpl::forward(const GraphTensors& g) {
     if (g.counts.size(1) != static_cast<std::int64_t>(spec_.stream_inputs->measures.support.windows()))
       throw std::invalid_argument("the samples' support counts have " + std::to_string(g.counts.size(1)) + " windows, the model's stream inputs " +
                                   std::to_string(spec_.stream_inputs->measures.support.windows()));
-    std::vector<torch::Tensor> counts, features;
+    std::vector<torch::Tensor> counts, features(static_cast<std::size_t>(spec_.stream_inputs->features()));
     for (std::int64_t d = 0; d < g.counts.size(1); ++d) counts.push_back(g.counts.select(1, d));
-    stream_features<torch::Tensor>(*spec_.stream_inputs, g.noise_rate.clamp_min(0), g.event_rate.clamp_min(0), counts, g.own.clamp_min(0), g.around.clamp_min(0),
-                                   features);
+    stream_features<torch::Tensor>(*spec_.stream_inputs, g.noise_rate.clamp_min(0), g.event_rate.clamp_min(0), counts.data(), g.own.clamp_min(0),
+                                   g.around.clamp_min(0), features.data());
     o = torch::cat({o, stream_inputs_->forward(torch::stack(features, 1))}, 1);
   }
   return classifier_->forward(o);

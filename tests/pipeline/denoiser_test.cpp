@@ -218,28 +218,34 @@ TEST(Denoiser, AdaptiveOperatingPointIsAReplayOfItsProbesForEverySetting) {
   std::vector<std::uint8_t> counts(2), probe_counts(2);
   const float threshold = adaptive->spec().threshold;
   AdaptiveThreshold replay(op, std::log(threshold / (1.f - threshold)));
-  const auto logit = [](float p) { return std::log(p) - std::log1p(-p); };
+  // The model's logit of a graph built by brute force with the measures given.
+  const auto logit_of = [&](const Event& at, const std::vector<Event>& before, float rate, const std::vector<std::uint8_t>& c) {
+    std::vector<Event> stream(before);
+    stream.push_back(at);
+    GraphBatch b;
+    b.reset(w.N_max, 1, 2);
+    GraphBuilder(w).append(b, at, test::brute_force_neighbours(stream, before.size(), w));
+    b.noise_rate[0] = rate;
+    for (std::size_t d = 0; d < 2; ++d) b.support_counts[d * b.capacity] = c[d];
+    float z = 0;
+    fixed.score(b, &z, nullptr, true);
+    return z;
+  };
   std::int64_t last_probe = 0;
   std::size_t probes = 0;
   std::vector<Decision> expected(events.size());
   for (std::size_t i = 0; i < events.size(); ++i) {
+    const std::vector<Event> before(events.begin(), events.begin() + static_cast<std::ptrdiff_t>(i));
     if (i % op.probe_every == 0) {
       const Event at = probe_at(i, events[i].t, g);
-      std::vector<Event> before(events.begin(), events.begin() + static_cast<std::ptrdiff_t>(i));
-      before.push_back(at);
       counter.count_probe(at, probe_counts);
-      GraphBatch b;
-      b.reset(w.N_max, 1, 2);
-      GraphBuilder(w).append(b, at, test::brute_force_neighbours(before, i, w));
-      b.noise_rate[0] = i > 0 ? rates[i - 1] : 0.f;
-      for (std::size_t d = 0; d < 2; ++d) b.support_counts[d * b.capacity] = probe_counts[d];
-      float p = 0;
-      fixed.score(b, &p);
-      replay.probe(logit(p), probes++ ? static_cast<float>(events[i].t - last_probe) : 0.f);
+      replay.probe(logit_of(at, before, i > 0 ? rates[i - 1] : 0.f, probe_counts), probes++ ? static_cast<float>(events[i].t - last_probe) : 0.f);
       last_probe = events[i].t;
     }
     counter.count(std::span<const Event>(&events[i], 1), counts);
-    const float z = logit(raw[i].score), cut = replay.cut();
+    const float z = logit_of(events[i], before, rates[i], counts), cut = replay.cut();
+    // The logit and the probability agree: this is the event the plain run scored.
+    ASSERT_NEAR(1.f / (1.f + std::exp(-z)), raw[i].score, 1e-6f) << "event " << i;
     expected[i].keep = replay.decide(z, events[i].t);
     expected[i].score = 1.f / (1.f + std::exp(cut - std::clamp(z, -AdaptiveThreshold::kLogitRange, AdaptiveThreshold::kLogitRange)));
   }
