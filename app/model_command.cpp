@@ -112,6 +112,7 @@ Runner add_model_command(CLI::App& app) {
     std::string mode = "adaptive";
     OperatingPointParams operating;
     double horizon_ms = 1000;
+    double threshold = -1;
   };
   auto a = std::make_shared<Args>();
   init->add_option("--quantities", a->spec.quantities, "EventConv quantities: 3, 4, 6 or 7")->check(CLI::IsMember({3, 4, 6, 7}))->capture_default_str();
@@ -138,6 +139,9 @@ Runner add_model_command(CLI::App& app) {
   operating->add_option("--horizon-ms", a->horizon_ms, "the memory of the score histograms, ms of stream time")->check(CLI::Range(0.001, 1e9))->capture_default_str();
   operating->add_option("--min-probes", a->operating.min_probes, "probes seen before the threshold adapts")->check(CLI::Range(1, 1 << 30))->capture_default_str();
   operating->add_option("--update-every", a->operating.update_every, "events between two updates of the threshold")->check(CLI::Range(1, 1 << 30))->capture_default_str();
+  operating->add_option("--threshold", a->threshold,
+                        "the fixed threshold (default: kept): the decision in MODE fixed, and on graph samples, which have no stream to adapt to")
+      ->check(CLI::Range(0.0, 1.0));
   operating->add_option("--out", a->out, "the model to write (.safetensors)")->required();
   return [a, init, calibrate, operating]() {
     if (calibrate->parsed()) return run_calibrate(a->in, a->data, a->out, a->weigh_tags, a->emphasis, a->rate_only);
@@ -145,12 +149,13 @@ Runner add_model_command(CLI::App& app) {
       a->operating.horizon_us = std::max<std::int64_t>(1, static_cast<std::int64_t>(std::llround(a->horizon_ms * 1000)));
       const GnnTransformer m = GnnTransformer::load(a->in).with_operating_point(a->mode == "adaptive" ? std::optional(a->operating) : std::nullopt);
       TensorFile file = m.tensors();
+      if (a->threshold >= 0) file.metadata["threshold"] = std::to_string(a->threshold);
       file.metadata["operating_point_with"] = "evdenoise model operating-point " + a->in + " " + a->mode +
                                               (a->mode == "adaptive" ? " --probe-every " + std::to_string(a->operating.probe_every) + " --horizon-ms " +
                                                                            measure_text(a->horizon_ms, "%g") + " --min-probes " + std::to_string(a->operating.min_probes) +
                                                                            " --update-every " + std::to_string(a->operating.update_every)
                                                                      : "") +
-                                              " --out " + a->out;
+                                              (a->threshold >= 0 ? " --threshold " + measure_text(a->threshold, "%g") : "") + " --out " + a->out;
       write_safetensors(a->out, file);
       std::printf("wrote %s: %s\n", a->out.c_str(), GnnTransformer::load(a->out).spec().name().c_str());
       return 0;

@@ -52,7 +52,7 @@ while [ $# -gt 0 ]; do
 done
 [ ${#positional[@]} -ge 1 ] && out=${positional[0]}
 [ ${#positional[@]} -ge 2 ] && model=${positional[1]}
-cli=build/app/evdenoise
+cli=${EVDENOISE:-build/app/evdenoise}  # another binary, e.g. a copy that a rebuild leaves alone
 data=../shared/data
 scored=$out/${tag:-test}
 mkdir -p "$out/streams" "$out/tune" "$scored"

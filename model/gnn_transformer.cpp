@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstring>
 #include <stdexcept>
 #include <random>
 
@@ -442,16 +443,34 @@ namespace {
 // y = relu(W x + b) for 16 events at a time; H outputs, or any number with H = 0.
 template <int H>
 EIGEN_STRONG_INLINE void dense_relu_tiles(const Eigen::MatrixXf& w, const Eigen::VectorXf& b, const Lane* x, Lane* y) {
-  const Eigen::Index rows = H > 0 ? H : w.rows();
-  std::array<Lane, (H > 0 ? H : 1)> acc;
-  Lane* out = H > 0 ? acc.data() : y;
-  for (Eigen::Index i = 0; i < rows; ++i) out[i] = Lane::Constant(b[i]);
-  for (Eigen::Index j = 0; j < w.cols(); ++j) {
-    const float* column = w.data() + j * rows;
-    const Lane xj = x[j];
-    for (Eigen::Index i = 0; i < rows; ++i) out[i] += column[i] * xj;
+  if constexpr (H > 0) {
+    // A fixed width: the H sums in vector registers for the whole pass over the inputs (an array
+    // of Eigen lanes stays in memory, and each multiply-add then waits on a store).
+    using V = float __attribute__((vector_size(4 * GraphBatch::kTile)));
+    static_assert(sizeof(V) == sizeof(Lane));
+    V acc[H];
+#pragma GCC unroll 64
+    for (int i = 0; i < H; ++i) acc[i] = V{} + b[i];
+    for (Eigen::Index j = 0; j < w.cols(); ++j) {
+      const float* column = w.data() + j * H;
+      V xj;
+      std::memcpy(&xj, x[j].data(), sizeof(V));
+#pragma GCC unroll 64
+      for (int i = 0; i < H; ++i) acc[i] += column[i] * xj;
+    }
+#pragma GCC unroll 64
+    for (int i = 0; i < H; ++i) {
+      const V r = acc[i] > 0.f ? acc[i] : V{};
+      std::memcpy(y[i].data(), &r, sizeof(V));
+    }
+  } else {
+    for (Eigen::Index i = 0; i < w.rows(); ++i) y[i] = Lane::Constant(b[i]);
+    for (Eigen::Index j = 0; j < w.cols(); ++j) {
+      const float* column = w.data() + j * w.rows();
+      for (Eigen::Index i = 0; i < w.rows(); ++i) y[i] += column[i] * x[j];
+    }
+    for (Eigen::Index i = 0; i < w.rows(); ++i) y[i] = y[i].max(0.f);
   }
-  for (Eigen::Index i = 0; i < rows; ++i) y[i] = out[i].max(0.f);
 }
 
 }  // namespace

@@ -47,6 +47,17 @@ void PixelActivity::measure(std::span<const Event> events, std::span<float> own,
   if (own.size() < events.size() || around.size() < events.size()) throw std::invalid_argument("pixel activity: the outputs are shorter than the events");
   for (std::size_t i = 0; i < events.size(); ++i) {
     const Event& e = events[i];
+    // The cells of an event a few ahead asked for now: a random pixel's three rows miss the cache,
+    // and one event's reads do not depend on the one before.
+    if (i + kPrefetchAhead < events.size()) {
+      const Event& next = events[i + kPrefetchAhead];
+      if (geometry_.contains(next.x, next.y)) {
+        const Cell* row = &cells_[cell_of(next.x, next.y) - 1];
+        __builtin_prefetch(row - stride_);
+        __builtin_prefetch(row);
+        __builtin_prefetch(row + stride_);
+      }
+    }
     if (!geometry_.contains(e.x, e.y)) {
       own[i] = around[i] = 0.f;
       continue;

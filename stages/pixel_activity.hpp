@@ -33,6 +33,7 @@ class PixelActivity {
  private:
   // 8 bytes a pixel, so that a 3x3 block spans three cache lines. Bins are counted from two
   // before the first event's, so that 0 means never; counts saturate at 65535.
+  static constexpr std::size_t kPrefetchAhead = 8;
   struct Cell {
     std::uint32_t bin = 0;  // the bin `current` counts
     std::uint16_t current = 0, previous = 0;
