@@ -1,24 +1,30 @@
 #!/usr/bin/env bash
-# Retrains the shipped model (data/models/default.safetensors) from nothing: the standard
-# benchmark set (datasets/benchmark-set.sh, about 3 min), then `evdenoise train` with the command
-# stored in the model's metadata (7Q, 2+2 layers, polarity; about 4 min on one thread), then its
-# noise calibration on the same train split, by the stream's noise rate and the events' support
-# counts that the benchmark set's samples carry, the 0.15 lux samples weighing 1.25 times another
-# tag's (`evdenoise model calibrate --weigh-tags --tag-weight 0.15lux=1.25`, seconds; the factor is
-# the pick of datasets/tag-weight-sweep.sh),
-# then the comparison with every classical filter, tuned on the train split, on the test split
-# (datasets/compare-filters.sh, about 7 min).
+# Retrains the shipped model (data/models/default.safetensors) from nothing:
+#   1. the diverse training set (datasets/diverse-set.sh: the benchmark set's scenes, the simulator
+#      at six geometries and three densities, the training recordings, each with its own mix of
+#      shot, leak, hot-pixel and recorded sensor noise);
+#   2. `evdenoise train` with the command stored in the model's metadata: 7Q, Case II (one encoder
+#      and one decoder layer), polarity, the stream inputs (noise and event rate, 9x9 support
+#      counts at nine windows, pixel activity) as inputs of the network (about 6 min on one
+#      thread);
+#   3. its decision at a fixed threshold of 0.55 (`evdenoise model operating-point ... fixed`): the
+#      best overall accuracy on the benchmark set's train split among 0.5, 0.55, 0.6 and 0.65; the
+#      adaptive operating point it was trained beside lost to it on the training recordings and
+#      on the 0.15 lux scenes (docs/generalization.md);
+#   4. the standard benchmark set (datasets/benchmark-set.sh; the same samples as the diverse
+#      set's first scenes) and the comparison with every classical filter on its test split
+#      (datasets/compare-filters.sh, about 7 min).
 # Usage: datasets/train-default.sh [OUT_DIR (default out/datasets)]
-# Writes OUT_DIR/default-network.safetensors (the network alone), OUT_DIR/default.safetensors and
+# Writes OUT_DIR/default-trained.safetensors (as trained), OUT_DIR/default.safetensors and
 # OUT_DIR/eval-default/; copy default.safetensors into data/models/ to ship it. Needs
 # build/app/evdenoise built with libtorch and ../shared/data.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out=${1:-out/datasets}
 cli=build/app/evdenoise
+if [ ! -f "$out/diverse.h5" ]; then datasets/diverse-set.sh "$out"; fi
+"$cli" train --data "$out/diverse.h5" --quantities 7 --layers 1 --polarity --stream-inputs --adaptive --epochs 40 --batch 256 \
+  --lr 0.001 --seed 1 --patience 6 --dropout 0.1 --threads 1 --out "$out/default-trained.safetensors" | tee "$out/default-train.log"
+"$cli" model operating-point "$out/default-trained.safetensors" fixed --threshold 0.55 --out "$out/default.safetensors"
 if [ ! -f "$out/benchmark.h5" ]; then datasets/benchmark-set.sh "$out"; fi
-"$cli" train --data "$out/benchmark.h5" --quantities 7 --layers 2 --polarity --epochs 40 --batch 256 --lr 0.001 --seed 1 \
-  --patience 6 --dropout 0.1 --threads 1 --out "$out/default-network.safetensors" | tee "$out/default-train.log"
-"$cli" model calibrate "$out/default-network.safetensors" --data "$out/benchmark.h5" --weigh-tags --tag-weight 0.15lux=1.25 \
-  --out "$out/default.safetensors" | tee "$out/default-calibrate.log"
 datasets/compare-filters.sh "$out/default.safetensors" "$out/eval-default" train | tee "$out/eval-default.txt"

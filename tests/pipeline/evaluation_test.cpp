@@ -10,6 +10,7 @@
 #include "io/graph_dataset.hpp"
 #include "io/picture.hpp"
 #include "io/writer.hpp"
+#include "model/gnn_transformer.hpp"
 #include "pipeline/evaluation.hpp"
 #include "stages/filters/event_filter.hpp"
 #include "stages/graph_sampling.hpp"
@@ -471,7 +472,8 @@ TEST(FilterCommand, UsesTheShippedModelByDefaultAndScoresLabelledInput) {
   const LabelledStream s = write_bar_in_noise(dir.file("bar.h5"));
   std::string out;
   ASSERT_EQ(test::run_cli("filter " + dir.file("bar.h5") + " " + dir.file("kept.h5"), &out), 0) << out;
-  EXPECT_NE(out.find("data/models/default.safetensors (7Q, 2 layers, polarity"), std::string::npos) << out;
+  const std::string shipped = GnnTransformer::load(EVD_SOURCE_DIR "/data/models/default.safetensors").spec().name();
+  EXPECT_NE(out.find("data/models/default.safetensors (" + shipped), std::string::npos) << out;
   // The accuracy line counts every event once: TP + FP + TN + FN is the stream.
   const auto at = out.find("labels      TP ");
   ASSERT_NE(at, std::string::npos) << out;
