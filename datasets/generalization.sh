@@ -31,7 +31,7 @@
 #   generalization), so that several models share the streams and the tuning.
 # Writes OUT_DIR/streams/ (the labelled streams), OUT_DIR/tune/*.eval, OUT_DIR/test/*.eval (each
 # with transfer.json and transfer-roc.png) and OUT_DIR/generalization.md, the table the README
-# quotes. About 15 minutes on this 2-core VM. Needs build/app/evdenoise, jq and ../shared/data.
+# quotes. About 25 minutes on this 2-core VM. Needs build/app/evdenoise, jq and ../shared/data.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out=out/generalization
