@@ -56,7 +56,8 @@ MeasureSpec ModelSpec::measures() const {
       throw std::invalid_argument("a calibration measured otherwise than the model's stream inputs");
     m.noise_rate = true;
     m.rate = calibration->rate;
-    m.support = calibration->support;
+    // A calibration by the rate alone takes no counts, but the stream inputs may.
+    if (calibration->support.windows() > 0 || !stream_inputs) m.support = calibration->support;
   }
   return m;
 }

@@ -200,5 +200,18 @@ TEST(NoiseCalibration, TheFileKeepsItAndBadValuesAreRefused) {
   }
 }
 
+TEST(NoiseCalibration, ByTheRateAloneOnAModelWithStreamInputsKeepsTheirCounts) {
+  ModelSpec spec;
+  spec.stream_inputs = StreamInputSpec::standard();
+  const std::size_t windows = spec.stream_inputs->measures.support.windows();
+  ASSERT_GT(windows, 0u);
+  spec.calibration = NoiseCalibration{};
+  spec.calibration->rate = spec.stream_inputs->measures.rate;
+  EXPECT_EQ(spec.measures().support.windows(), windows);
+  EXPECT_TRUE(spec.measures().noise_rate);
+  spec.stream_inputs.reset();
+  EXPECT_EQ(spec.measures().support.windows(), 0u);
+}
+
 }  // namespace
 }  // namespace evd
