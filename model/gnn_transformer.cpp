@@ -476,11 +476,6 @@ EIGEN_STRONG_INLINE void dense_relu_tiles(const Eigen::MatrixXf& w, const Eigen:
 
 }  // namespace
 
-template <int H>
-void GnnTransformer::dense_relu(const Affine& f, const Eigen::Array<float, GraphBatch::kTile, 1>* x, Eigen::Array<float, GraphBatch::kTile, 1>* y) {
-  dense_relu_tiles<H>(f.w, f.b, x, y);
-}
-
 void GnnTransformer::add_stream_inputs(const GraphBatch& batch, std::size_t first, std::array<Eigen::Array<float, GraphBatch::kTile, 1>, 2>& logits) const {
   using L = Eigen::Array<float, GraphBatch::kTile, 1>;
   using Counts = Eigen::Array<std::uint8_t, GraphBatch::kTile, 1>;
@@ -506,15 +501,14 @@ void GnnTransformer::add_stream_inputs(const GraphBatch& batch, std::size_t firs
   x[2 + 2 * D] = (lane(batch.activity_own) + 1.f).log();
   x[3 + 2 * D] = x[2 + 2 * D] - (lane(batch.activity_around) + 1.f).log();
   std::array<L, StreamInputSpec::kMaxHidden> first_layer, second_layer;
-  // Input by input across all outputs: independent sums in registers (the width is a template
-  // parameter), so that the multiply-adds do not wait on each other, and each column of the
-  // column-major weights read in order.
+  // Input by input across all outputs (each column of the column-major weights read in order),
+  // at a width known at compile time where it can be.
   const auto layer = [&](const Affine& f, const L* input, L* y) {
     switch (f.w.rows()) {
-      case 8: return dense_relu<8>(f, input, y);
-      case 16: return dense_relu<16>(f, input, y);
-      case 32: return dense_relu<32>(f, input, y);
-      default: return dense_relu<0>(f, input, y);
+      case 8: return dense_relu_tiles<8>(f.w, f.b, input, y);
+      case 16: return dense_relu_tiles<16>(f.w, f.b, input, y);
+      case 32: return dense_relu_tiles<32>(f.w, f.b, input, y);
+      default: return dense_relu_tiles<0>(f.w, f.b, input, y);
     }
   };
   layer(stream1_, x.data(), first_layer.data());

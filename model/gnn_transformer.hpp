@@ -106,8 +106,6 @@ class GnnTransformer {
   template <int Q, bool P, int E>
   void score_tiles(const GraphBatch& batch, float* p_real, Trace* trace, bool as_logit) const;
   void add_stream_inputs(const GraphBatch& batch, std::size_t first, std::array<Eigen::Array<float, GraphBatch::kTile, 1>, 2>& logits) const;
-  template <int H>
-  static void dense_relu(const Affine& f, const Eigen::Array<float, GraphBatch::kTile, 1>* x, Eigen::Array<float, GraphBatch::kTile, 1>* y);
 
   ModelSpec spec_;
   TensorFile tensors_;

@@ -9,8 +9,9 @@
 //         lambda_d = r / 2 x (pixels of the square) x window_d (same polarity, half the noise)
 //   h = ln(1 + own), g = ln(1 + own) - ln(1 + around)   a hot pixel fires far more than its busiest neighbour
 //
-// 4 + 2 D features for D windows, computed alike in the Eigen model (16 lanes at a time) and its
-// libtorch twin (a batch at a time) by this one template.
+// 4 + 2 D features for D windows. This template is their definition, which the libtorch twin
+// computes (a batch at a time); the Eigen model computes the same numbers with tables for the
+// counts' logarithms (model/gnn_transformer.cpp), held to it by the Eigen = libtorch parity tests.
 #pragma once
 
 #include <cstdint>

@@ -485,5 +485,20 @@ TEST(FilterCommand, UsesTheShippedModelByDefaultAndScoresLabelledInput) {
   EXPECT_GT(static_cast<double>(tn) / static_cast<double>(tn + fp), 0.8);
 }
 
+
+TEST(ModelCommand, OperatingPointSetsTheModeAndTheFixedThreshold) {
+  test::ScratchDir dir;
+  ASSERT_EQ(test::run_cli("model init " + dir.file("m.safetensors") + " --adaptive"), 0);
+  ASSERT_TRUE(GnnTransformer::load(dir.file("m.safetensors")).spec().operating_point.has_value());
+  ASSERT_EQ(test::run_cli("model operating-point " + dir.file("m.safetensors") + " fixed --threshold 0.7 --out " + dir.file("f.safetensors")), 0);
+  const ModelSpec fixed = GnnTransformer::load(dir.file("f.safetensors")).spec();
+  EXPECT_FALSE(fixed.operating_point.has_value());
+  EXPECT_FLOAT_EQ(fixed.threshold, 0.7f);
+  // Without --threshold the model's own is kept; out of [0, 1] it is refused.
+  ASSERT_EQ(test::run_cli("model operating-point " + dir.file("f.safetensors") + " adaptive --out " + dir.file("a.safetensors")), 0);
+  EXPECT_FLOAT_EQ(GnnTransformer::load(dir.file("a.safetensors")).spec().threshold, 0.7f);
+  EXPECT_NE(test::run_cli("model operating-point " + dir.file("f.safetensors") + " fixed --threshold 1.5 --out " + dir.file("b.safetensors")), 0);
+}
+
 }  // namespace
 }  // namespace evd
