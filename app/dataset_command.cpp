@@ -47,6 +47,7 @@ Runner add_dataset_command(CLI::App& app) {
     NoiseRateParams noise;
     SupportCountParams support = SupportCountParams::standard();
     std::int64_t activity_bin_us = std::int64_t{1} << 17;
+    std::int64_t activity_floor_us = 0;
     double hot_share = 0;
     ReaderFlags reader;
   };
@@ -77,6 +78,10 @@ Runner add_dataset_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--activity-bin-us", a->activity_bin_us, "pixel activity: events of a pixel and its neighbours counted over two bins of this length")
       ->check(CLI::Range(std::int64_t{1}, std::int64_t{1} << 40))
+      ->capture_default_str();
+  cmd->add_option("--activity-floor-us", a->activity_floor_us,
+                  "pixel activity: > 0 scales the counts to the full window from the time it covered, at least this; 0: raw counts")
+      ->check(CLI::Range(std::int64_t{0}, std::int64_t{1} << 40))
       ->capture_default_str();
   a->reader.add_to(*cmd);
   return [a]() {
@@ -120,7 +125,8 @@ Runner add_dataset_command(CLI::App& app) {
         std::fprintf(stderr, "warning: %s has only %zu events of its smaller class; took as many of each\n", path.c_str(), chosen.size() / 2);
       auto reader = open_reader(path, a->reader.options());
       append_graph_samples(*reader, chosen, a->window, static_cast<std::uint16_t>(s), a->train, scene_seed, samples, a->noise,
-                           a->support.radius > 0 ? a->support : SupportCountParams{}, a->activity_bin_us);
+                           a->support.radius > 0 ? a->support : SupportCountParams{}, a->activity_bin_us,
+                           a->activity_floor_us);
       samples.scenes.push_back({path, tag});
       std::printf("scene %zu %s%s%s: %zu events, %zu sampled (half real)\n", s, path.c_str(), tag.empty() ? "" : " @", tag.c_str(),
                   labels.size(), chosen.size());

@@ -70,6 +70,7 @@ Runner add_train_command(CLI::App& app) {
       in.measures.rate = {samples.noise_support_us, samples.noise_window_us};
       in.measures.support = {samples.support_radius, samples.support_windows_us};
       in.measures.activity_bin_us = samples.activity_bin_us;
+      in.measures.activity_floor_us = samples.activity_floor_us;
       a->config.spec.stream_inputs = in;
     }
     if (a->adaptive) a->config.spec.operating_point = OperatingPointParams{};

@@ -141,6 +141,7 @@ void write_graph_samples(const std::string& path, const GraphSamples& s) {
   if (!s.activity.empty()) {
     write_array(path, group.get(), "activity", H5T_NATIVE_FLOAT, s.activity, n, 2);
     write_int_attribute(group.get(), "activity_bin_us", s.activity_bin_us);
+    write_int_attribute(group.get(), "activity_floor_us", s.activity_floor_us);
   }
   write_int_attribute(group.get(), "L", s.L);
   write_int_attribute(group.get(), "T_us", s.T_us);
@@ -200,6 +201,8 @@ GraphSamples read_graph_samples(const std::string& path) {
     s.activity = read_array<float>(path, group.get(), "activity", H5T_NATIVE_FLOAT, n, 2);
     s.activity_bin_us = read_int_attribute(path, group.get(), "activity_bin_us");
     if (s.activity_bin_us < 1) throw FormatError(path, 0, "attribute activity_bin_us must be positive");
+    if (H5Aexists(group.get(), "activity_floor_us") > 0) s.activity_floor_us = read_int_attribute(path, group.get(), "activity_floor_us");
+    if (s.activity_floor_us < 0) throw FormatError(path, 0, "attribute activity_floor_us must not be negative");
   }
   Id a(H5Aopen(group.get(), "scenes", H5P_DEFAULT), H5Aclose);
   if (!a.ok()) throw FormatError(path, 0, "no attribute /samples scenes");

@@ -22,7 +22,8 @@
 //                                                            absent in older files)
 //   attributes of /samples: L, T_us, N_max (int64), scenes (JSON text: [{"path", "tag"}, ...]),
 //   with noise_rate: noise_support_us, noise_window_us (int64), how it was measured; with
-//   support_counts: support_radius (int64); with activity: activity_bin_us (int64)
+//   support_counts: support_radius (int64); with activity: activity_bin_us and
+//   activity_floor_us (int64; absent in older files: 0, raw counts)
 #pragma once
 
 #include <cstdint>
@@ -49,6 +50,7 @@ struct GraphSamples {
   std::vector<float> event_rate;  // per sample; empty when the file has none
   std::vector<float> activity;    // sample i: own at [2 i], around at [2 i + 1]; may be empty
   std::int64_t activity_bin_us = 0;
+  std::int64_t activity_floor_us = 0;  // stages/pixel_activity.hpp: 0 raw counts, else scaled
   struct Scene {
     std::string path, tag;
   };

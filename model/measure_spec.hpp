@@ -16,6 +16,7 @@ struct MeasureSpec {
   NoiseRateParams rate;
   SupportCountParams support;        // no windows: no counts
   std::int64_t activity_bin_us = 0;  // stages/pixel_activity.hpp; 0: none
+  std::int64_t activity_floor_us = 0;  // > 0: counts scaled to the full window, covered time at least this; 0: raw
   bool any() const { return noise_rate || event_rate || support.windows() > 0 || activity_bin_us > 0; }
   bool operator==(const MeasureSpec&) const = default;
 };

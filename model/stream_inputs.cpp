@@ -25,7 +25,8 @@ StreamInputSpec StreamInputSpec::standard() {
 
 const std::vector<std::string>& StreamInputSpec::metadata_keys() {
   static const std::vector<std::string> keys{"stream_inputs_hidden", "stream_noise_support_us", "stream_noise_window_us",
-                                             "stream_support_radius", "stream_support_windows_us", "stream_activity_bin_us"};
+                                             "stream_support_radius", "stream_support_windows_us", "stream_activity_bin_us",
+                                             "stream_activity_floor_us"};
   return keys;
 }
 
@@ -38,6 +39,7 @@ void StreamInputSpec::to_metadata(std::map<std::string, std::string>& meta) cons
   for (const auto w : measures.support.windows_us) windows += (windows.empty() ? "" : " ") + std::to_string(w);
   meta["stream_support_windows_us"] = windows;
   meta["stream_activity_bin_us"] = std::to_string(measures.activity_bin_us);
+  if (measures.activity_floor_us > 0) meta["stream_activity_floor_us"] = std::to_string(measures.activity_floor_us);
 }
 
 std::optional<StreamInputSpec> StreamInputSpec::from_metadata(const std::map<std::string, std::string>& meta) {
@@ -64,6 +66,8 @@ std::optional<StreamInputSpec> StreamInputSpec::from_metadata(const std::map<std
     throw std::invalid_argument("metadata 'stream_support_windows_us' = '" + it->second + "' is not 1 to 16 windows");
   s.measures.activity_bin_us = integer(meta, "stream_activity_bin_us");
   if (s.measures.activity_bin_us < 1) throw std::invalid_argument("metadata 'stream_activity_bin_us' must be positive");
+  if (meta.count("stream_activity_floor_us")) s.measures.activity_floor_us = integer(meta, "stream_activity_floor_us");  // absent: raw counts
+  if (s.measures.activity_floor_us < 0) throw std::invalid_argument("metadata 'stream_activity_floor_us' must not be negative");
   return s;
 }
 

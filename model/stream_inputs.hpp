@@ -35,7 +35,8 @@ struct StreamInputSpec {
   // The standard one: the noise rate's settings, the 9x9 counts over nine windows, 131 ms bins.
   static StreamInputSpec standard();
   // Metadata: "stream_inputs_hidden", "stream_noise_support_us", "stream_noise_window_us",
-  // "stream_support_radius", "stream_support_windows_us", "stream_activity_bin_us".
+  // "stream_support_radius", "stream_support_windows_us", "stream_activity_bin_us" and, for scaled
+  // pixel activity, "stream_activity_floor_us" (absent: raw counts).
   void to_metadata(std::map<std::string, std::string>& meta) const;
   static std::optional<StreamInputSpec> from_metadata(const std::map<std::string, std::string>& meta);  // throws std::invalid_argument
   static const std::vector<std::string>& metadata_keys();

@@ -43,7 +43,7 @@ std::vector<std::uint64_t> choose_balanced(const std::vector<std::uint8_t>& labe
 
 void append_graph_samples(EventReader& reader, const std::vector<std::uint64_t>& chosen, const Window& window, std::uint16_t scene,
                           double train_fraction, std::uint64_t seed, GraphSamples& out, const NoiseRateParams& rate,
-                          const SupportCountParams& support, std::int64_t activity_bin_us) {
+                          const SupportCountParams& support, std::int64_t activity_bin_us, std::int64_t activity_floor_us) {
   if (out.N_max != window.N_max || out.L != window.L || out.T_us != window.T_us)
     throw std::invalid_argument("graph samples: the window differs from the file's");
   if (out.size() == 0) {
@@ -52,8 +52,10 @@ void append_graph_samples(EventReader& reader, const std::vector<std::uint64_t>&
     out.support_radius = support.radius;
     out.support_windows_us = support.windows_us;
     out.activity_bin_us = activity_bin_us;
+    out.activity_floor_us = activity_floor_us;
   }
-  if (out.activity_bin_us != activity_bin_us) throw std::invalid_argument("graph samples: the pixel activity is binned differently from the file's");
+  if (out.activity_bin_us != activity_bin_us || out.activity_floor_us != activity_floor_us)
+    throw std::invalid_argument("graph samples: the pixel activity is binned or scaled differently from the file's");
   if (out.noise_support_us != rate.support_us || out.noise_window_us != rate.window_us)
     throw std::invalid_argument("graph samples: the noise rate is measured differently from the file's");
   if (out.support_windows_us != support.windows_us || (support.windows() > 0 && out.support_radius != support.radius))
@@ -64,6 +66,7 @@ void append_graph_samples(EventReader& reader, const std::vector<std::uint64_t>&
   spec.rate = rate;
   spec.support = support;
   spec.activity_bin_us = activity_bin_us;
+  spec.activity_floor_us = activity_floor_us;
   StreamMeter meter(reader.geometry(), spec);
   EventMeasures measures, unused;
   std::vector<std::uint8_t> chosen_counts;
@@ -152,8 +155,9 @@ std::vector<float> score_graph_samples(const GnnTransformer& model, const GraphS
     if (samples.noise_rate.empty() || samples.event_rate.empty() || samples.activity.empty() || samples.support_windows_us.empty())
       throw std::invalid_argument("the model takes stream inputs and these samples lack rates, pixel activity or support counts (rebuild them with `evdenoise dataset build`)");
     if (samples.noise_support_us != m.rate.support_us || samples.noise_window_us != m.rate.window_us || samples.support_radius != m.support.radius ||
-        samples.support_windows_us != m.support.windows_us || samples.activity_bin_us != m.activity_bin_us)
-      throw std::invalid_argument("the samples' stream measures are taken otherwise (rate, square, windows or activity bins) than the model's stream inputs");
+        samples.support_windows_us != m.support.windows_us || samples.activity_bin_us != m.activity_bin_us ||
+        samples.activity_floor_us != m.activity_floor_us)
+      throw std::invalid_argument("the samples' stream measures are taken otherwise (rate, square, windows, activity bins or scaling) than the model's stream inputs");
   }
   const std::size_t windows = spec.stream_inputs ? spec.stream_inputs->measures.support.windows() : spec.calibration ? spec.calibration->support.windows() : 0;
   constexpr std::size_t kBatch = 4096;

@@ -27,11 +27,13 @@ std::vector<std::uint64_t> choose_balanced(const std::vector<std::uint8_t>& labe
 // events to `out` with their labels, scene number and split: a seeded `train_fraction` of the
 // chosen events of each class is train (0), the rest test (1). Each sample also gets the
 // stream's noise rate and event rate when its event came (stages/noise_rate.hpp, measured by
-// `rate`), its pixel activity (stages/pixel_activity.hpp, bins of `activity_bin_us`) and, when
+// `rate`), its pixel activity (stages/pixel_activity.hpp, bins of `activity_bin_us`, scaled with
+// `activity_floor_us`) and, when
 // `support` has windows, its support counts (stages/support_counts.hpp).
 void append_graph_samples(EventReader& reader, const std::vector<std::uint64_t>& chosen, const Window& window, std::uint16_t scene,
                           double train_fraction, std::uint64_t seed, GraphSamples& out, const NoiseRateParams& rate = {},
-                          const SupportCountParams& support = {}, std::int64_t activity_bin_us = std::int64_t{1} << 17);
+                          const SupportCountParams& support = {}, std::int64_t activity_bin_us = std::int64_t{1} << 17,
+                          std::int64_t activity_floor_us = 0);
 
 // p(real) of `model` for every sample (its graphs, noise rates and support counts, as they are
 // stored), in sample order. Throws std::invalid_argument when the samples' window is not the

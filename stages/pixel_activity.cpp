@@ -10,9 +10,11 @@ namespace {
 std::int64_t bin_of(std::int64_t t, std::int64_t bin_us) { return t >= 0 ? t / bin_us : -((-t + bin_us - 1) / bin_us); }
 }  // namespace
 
-PixelActivity::PixelActivity(const Geometry& geometry, std::int64_t bin_us) : geometry_(geometry), bin_us_(bin_us) {
+PixelActivity::PixelActivity(const Geometry& geometry, std::int64_t bin_us, std::int64_t floor_us)
+    : geometry_(geometry), bin_us_(bin_us), floor_us_(floor_us) {
   if (!geometry.known()) throw std::invalid_argument("pixel activity needs the sensor geometry");
   if (bin_us < 1) throw std::invalid_argument("pixel activity: the bin must be positive");
+  if (floor_us < 0) throw std::invalid_argument("pixel activity: the floor of the covered time must not be negative");
   stride_ = static_cast<std::size_t>(geometry.width) + 2;
   cells_.resize(stride_ * (static_cast<std::size_t>(geometry.height) + 2));
 }
@@ -26,21 +28,29 @@ std::uint32_t PixelActivity::bin_at(std::int64_t t) {
   const std::int64_t b = bin_of(t, bin_us_);
   if (!started_) {
     first_bin_ = b - 2;
+    first_t_ = t;
     started_ = true;
   }
   return static_cast<std::uint32_t>(b - first_bin_);
 }
 
-void PixelActivity::values(std::size_t at, std::uint32_t bin, float& own, float& around) const {
+float PixelActivity::scale_at(std::int64_t t) const {
+  if (floor_us_ == 0) return 1.f;
+  const std::int64_t window_start = std::max(first_t_, (bin_of(t, bin_us_) - 1) * bin_us_);
+  const std::int64_t covered = std::max(t - window_start, floor_us_);
+  return static_cast<float>(2 * bin_us_) / static_cast<float>(covered);
+}
+
+void PixelActivity::values(std::size_t at, std::uint32_t bin, float scale, float& own, float& around) const {
   const Cell* above = &cells_[at - stride_ - 1];
   const Cell* row = &cells_[at - 1];
   const Cell* below = &cells_[at + stride_ - 1];
-  own = static_cast<float>(count_at(row[1], bin));
+  own = static_cast<float>(count_at(row[1], bin)) * scale;
   // The eight neighbours written out: no branch, and the compiler keeps the counts in registers.
   const std::uint32_t busiest =
       std::max({count_at(above[0], bin), count_at(above[1], bin), count_at(above[2], bin), count_at(row[0], bin), count_at(row[2], bin),
                 count_at(below[0], bin), count_at(below[1], bin), count_at(below[2], bin)});
-  around = static_cast<float>(busiest);
+  around = static_cast<float>(busiest) * scale;
 }
 
 void PixelActivity::measure(std::span<const Event> events, std::span<float> own, std::span<float> around) {
@@ -64,7 +74,7 @@ void PixelActivity::measure(std::span<const Event> events, std::span<float> own,
     }
     const std::uint32_t bin = bin_at(e.t);
     const std::size_t at = cell_of(e.x, e.y);
-    values(at, bin, own[i], around[i]);
+    values(at, bin, scale_at(e.t), own[i], around[i]);
     Cell& c = cells_[at];
     if (c.bin != bin) {
       c.previous = c.bin == bin - 1 ? c.current : 0;
@@ -80,7 +90,7 @@ void PixelActivity::measure_probe(const Event& e, float& own, float& around) con
     own = around = 0.f;
     return;
   }
-  values(cell_of(e.x, e.y), static_cast<std::uint32_t>(bin_of(e.t, bin_us_) - first_bin_), own, around);
+  values(cell_of(e.x, e.y), static_cast<std::uint32_t>(bin_of(e.t, bin_us_) - first_bin_), scale_at(e.t), own, around);
 }
 
 }  // namespace evd

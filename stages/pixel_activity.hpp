@@ -6,6 +6,13 @@
 // neighbour fires as often as the pixel does, while nothing around a hot pixel keeps up with it.
 // Counted over the whole sensor in stream order, like the noise rate and the support counts.
 //
+// With a `floor_us` > 0 both are scaled to what the window would hold over its full length (two
+// bins) at the pace it saw: the count times 2 `bin_us` / the time the window has covered since the
+// stream began, that time taken as at least `floor_us`. A window is then the same measure in the
+// first milliseconds of a stream as later (a hot pixel at 500 Hz already stands out after a few
+// of its events) and whether the current bin has just begun or nearly ended. With 0, the raw
+// counts (what the models trained before it read).
+//
 // Promises: an event's values depend on the events before it in stream order and on nothing after
 // it; a probe (measure_probe) reads without counting. Events outside the geometry get 0 and
 // change nothing.
@@ -23,8 +30,8 @@ class PixelActivity {
  public:
   static constexpr std::int64_t kDefaultBinUs = std::int64_t{1} << 17;  // 131 ms: a window of 131-262 ms
 
-  // Throws std::invalid_argument for an unknown geometry or a bin that is not positive.
-  explicit PixelActivity(const Geometry& geometry, std::int64_t bin_us = kDefaultBinUs);
+  // Throws std::invalid_argument for an unknown geometry, a bin that is not positive or a negative floor.
+  explicit PixelActivity(const Geometry& geometry, std::int64_t bin_us = kDefaultBinUs, std::int64_t floor_us = 0);
   // own[i] and around[i] for each event of `events` (the stream's next events, in time order).
   void measure(std::span<const Event> events, std::span<float> own, std::span<float> around);
   // The values an event `e` would get now, without counting it.
@@ -39,13 +46,14 @@ class PixelActivity {
     std::uint16_t current = 0, previous = 0;
   };
   static std::uint32_t count_at(const Cell& c, std::uint32_t bin);  // events in bins `bin` - 1 and `bin`
-  void values(std::size_t at, std::uint32_t bin, float& own, float& around) const;
+  void values(std::size_t at, std::uint32_t bin, float scale, float& own, float& around) const;
+  float scale_at(std::int64_t t) const;  // 1 for raw counts
   std::uint32_t bin_at(std::int64_t t);  // relative to the first event's bin, which it sets
   std::size_t cell_of(int x, int y) const { return static_cast<std::size_t>(y + 1) * stride_ + static_cast<std::size_t>(x + 1); }
 
   Geometry geometry_;
-  std::int64_t bin_us_;
-  std::int64_t first_bin_ = 0;
+  std::int64_t bin_us_, floor_us_;
+  std::int64_t first_bin_ = 0, first_t_ = 0;
   bool started_ = false;
   std::size_t stride_;
   std::vector<Cell> cells_;  // padded by one pixel of never-firing cells on every side

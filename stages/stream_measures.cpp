@@ -5,7 +5,7 @@ namespace evd {
 StreamMeter::StreamMeter(const Geometry& geometry, const MeasureSpec& spec) : spec_(spec) {
   if (spec.noise_rate || spec.event_rate) rate_ = std::make_unique<NoiseRateEstimator>(geometry, spec.rate);
   if (spec.support.windows() > 0) counts_ = std::make_unique<SupportCounter>(geometry, spec.support);
-  if (spec.activity_bin_us > 0) activity_ = std::make_unique<PixelActivity>(geometry, spec.activity_bin_us);
+  if (spec.activity_bin_us > 0) activity_ = std::make_unique<PixelActivity>(geometry, spec.activity_bin_us, spec.activity_floor_us);
 }
 
 void StreamMeter::measure(std::span<const Event> events, std::span<const Probe> probes, EventMeasures& out, EventMeasures& probes_out) {

@@ -68,6 +68,7 @@ TrainResult train_model(const GraphSamples& samples, const TrainConfig& config, 
     m.rate = {samples.noise_support_us, samples.noise_window_us};
     m.support = {samples.support_radius, samples.support_windows_us};
     m.activity_bin_us = samples.activity_bin_us;
+    m.activity_floor_us = samples.activity_floor_us;
   }
   GraphTensors train_split = to_tensors(samples, 0);
   if (config.weigh_tags) train_split.weights = tag_weights(samples, 0);

@@ -191,6 +191,15 @@ TEST(TorchTwin, EigenEqualsLibtorchWithStreamInputs) {
   other = s;
   other.activity.clear();
   EXPECT_THROW(score_graph_samples(eigen, other), std::invalid_argument);
+  // Scaled pixel activity is part of the file; it refuses samples counted raw.
+  spec.stream_inputs->measures.activity_floor_us = 8192;
+  const GnnTransformer scaled = GnnTransformer::from_tensors(TorchGnnTransformer(spec, 0.0)->export_tensors({}), "exported");
+  ASSERT_TRUE(scaled.spec().stream_inputs);
+  EXPECT_EQ(scaled.spec().stream_inputs->measures.activity_floor_us, 8192);
+  EXPECT_THROW(score_graph_samples(scaled, s), std::invalid_argument);
+  other = s;
+  other.activity_floor_us = 8192;
+  EXPECT_NO_THROW(score_graph_samples(scaled, other));
 }
 
 // Trained with stream inputs, the exported file scores as its libtorch twin does.

@@ -283,6 +283,7 @@ TEST(Denoiser, StreamInputsAreMeasuredAsTheGraphSamplesMeasureThem) {
   in.measures.rate = {300, 5000};
   in.measures.support = {2, {1000, 10000, 60000}};
   in.measures.activity_bin_us = 20'000;
+  in.measures.activity_floor_us = 2'000;  // scaled, so that the first milliseconds differ from raw counts
   spec.stream_inputs = in;
   auto model = std::make_shared<const GnnTransformer>(GnnTransformer::random(spec, 12));
   GraphSamples samples;
@@ -291,7 +292,7 @@ TEST(Denoiser, StreamInputsAreMeasuredAsTheGraphSamplesMeasureThem) {
   std::iota(every.begin(), every.end(), 0);
   auto reader = open_reader(dir.file("s.h5"));
   append_graph_samples(*reader, every, Window{spec.L, spec.T_us, spec.N_max}, 0, 0.5, 1, samples, in.measures.rate, in.measures.support,
-                       in.measures.activity_bin_us);
+                       in.measures.activity_bin_us, in.measures.activity_floor_us);
   std::set<float> activity(samples.activity.begin(), samples.activity.end()), rates(samples.event_rate.begin(), samples.event_rate.end());
   ASSERT_GT(activity.size(), 5u) << "the activity should vary along the stream";
   ASSERT_GT(rates.size(), 20u) << "the event rate should vary along the stream";

@@ -125,6 +125,23 @@ TEST(GraphSampling, GraphsEqualTheBruteForceVolumeAndTheFileRoundTrips) {
   GraphSamples more = samples;
   auto again = open_reader(dir.file("s.h5"));
   EXPECT_THROW(append_graph_samples(*again, chosen, w, 1, 0.8, 9, more, NoiseRateParams{}, SupportCountParams{2, {300, 3000}}), std::invalid_argument);
+  auto raw_again = open_reader(dir.file("s.h5"));
+  EXPECT_THROW(append_graph_samples(*raw_again, chosen, w, 1, 0.8, 9, more, NoiseRateParams{}, support, PixelActivity::kDefaultBinUs, 4096),
+               std::invalid_argument);  // scaled activity beside raw
+  // Scaled pixel activity: the values of a scaled meter, and the file keeps how they were taken.
+  GraphSamples scaled;
+  scaled.L = w.L;
+  scaled.T_us = w.T_us;
+  scaled.N_max = w.N_max;
+  auto scaled_reader = open_reader(dir.file("s.h5"));
+  append_graph_samples(*scaled_reader, chosen, w, 0, 0.8, 9, scaled, NoiseRateParams{}, support, PixelActivity::kDefaultBinUs, 4096);
+  PixelActivity(g, PixelActivity::kDefaultBinUs, 4096).measure(stream.events, own, around);
+  for (std::size_t s = 0; s < scaled.size(); ++s) ASSERT_EQ(scaled.activity[2 * s], own[scaled.event_index[s]]) << "sample " << s;
+  EXPECT_NE(scaled.activity, samples.activity);
+  scaled.scenes.push_back({dir.file("s.h5"), "test"});
+  write_graph_samples(dir.file("scaled.h5"), scaled);
+  EXPECT_EQ(read_graph_samples(dir.file("scaled.h5")).activity_floor_us, 4096);
+  EXPECT_EQ(back.activity_floor_us, 0);
   ASSERT_EQ(back.scenes.size(), 1u);
   EXPECT_EQ(back.scenes[0].tag, "test");
   EXPECT_EQ(back.T_us, 3000);

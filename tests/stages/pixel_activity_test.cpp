@@ -1,6 +1,7 @@
 // Pixel activity (stages/pixel_activity.hpp): equal to a direct count over the pixel's and its
 // busiest neighbour's earlier events in the current and the previous bin, for any cut of the stream;
-// probes read without counting; events outside the sensor count nothing; a hot pixel stands out.
+// probes read without counting; events outside the sensor count nothing; a hot pixel stands out;
+// scaled, the counts become the full window's at the pace seen, from the stream's first event on.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -68,6 +69,40 @@ TEST(PixelActivity, ProbesReadWithoutCountingAndAHotPixelStandsOut) {
   EXPECT_GT(own.back() + 1, 8 * (around.back() + 1));
   EXPECT_THROW(PixelActivity(g, 0), std::invalid_argument);
   EXPECT_THROW(PixelActivity(Geometry{}, 10), std::invalid_argument);
+}
+
+TEST(PixelActivity, ScaledCountsAreTheFullWindowsAtThePaceSeen) {
+  const Geometry g{8, 8};
+  const std::int64_t bin = 100'000, floor = 5'000;
+  // A pixel at 1 kHz from t = 1 s (the middle of a bin) and its neighbour at 100 Hz.
+  std::vector<Event> events;
+  for (int k = 0; k < 400; ++k) {
+    events.push_back(Event{1'050'000 + k * 1000, 3, 3, 1});
+    if (k % 10 == 5) events.push_back(Event{1'050'000 + k * 1000 + 1, 4, 3, 1});
+  }
+  PixelActivity raw(g, bin), scaled(g, bin, floor);
+  std::vector<float> raw_own(events.size()), raw_around(events.size()), own(events.size()), around(events.size());
+  raw.measure(events, raw_own, raw_around);
+  scaled.measure(events, own, around);
+  for (std::size_t i = 0; i < events.size(); ++i) {
+    const std::int64_t t = events[i].t;
+    const std::int64_t start = std::max<std::int64_t>(1'050'000, (t / bin - 1) * bin);
+    const float scale = static_cast<float>(2 * bin) / static_cast<float>(std::max(t - start, floor));
+    ASSERT_EQ(own[i], raw_own[i] * scale) << "event " << i;
+    ASSERT_EQ(around[i], raw_around[i] * scale) << "event " << i;
+  }
+  // The hot pixel's event at 10 ms: its 10 before it, over 10 ms, make 200 in the window's 200 ms,
+  // what it holds later on; raw, 10.
+  const auto at_10ms = static_cast<std::size_t>(std::find_if(events.begin(), events.end(), [](const Event& e) { return e.t == 1'060'000; }) - events.begin());
+  EXPECT_EQ(raw_own[at_10ms], 10.f);
+  EXPECT_FLOAT_EQ(own[at_10ms], 200.f);
+  EXPECT_NEAR(own.back(), 200.f, 2.f);
+  // Within the floor: the count over the floor, not over the few microseconds covered.
+  EXPECT_FLOAT_EQ(own[1], 1.f * 200'000 / 5'000);
+  float probe_own = 0, probe_around = 0;
+  scaled.measure_probe(Event{1'449'500, 3, 3, 1}, probe_own, probe_around);
+  EXPECT_NEAR(probe_own, 200.f, 2.f);
+  EXPECT_THROW(PixelActivity(g, bin, -1), std::invalid_argument);
 }
 
 }  // namespace
