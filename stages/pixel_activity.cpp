@@ -21,7 +21,9 @@ PixelActivity::PixelActivity(const Geometry& geometry, std::int64_t bin_us, std:
 
 inline std::uint32_t PixelActivity::count_at(const Cell& c, std::uint32_t bin) {
   const std::uint32_t behind = bin - c.bin;  // 0: this bin, 1: the one before, else older (or never)
-  return (behind == 0 ? std::uint32_t{c.previous} : 0u) + (behind <= 1 ? std::uint32_t{c.current} : 0u);
+  // Masks rather than branches: which of the two a neighbour contributes is unpredictable.
+  const std::uint32_t previous_mask = 0u - static_cast<std::uint32_t>(behind == 0), current_mask = 0u - static_cast<std::uint32_t>(behind <= 1);
+  return (std::uint32_t{c.previous} & previous_mask) + (std::uint32_t{c.current} & current_mask);
 }
 
 std::uint32_t PixelActivity::bin_at(std::int64_t t) {
@@ -41,16 +43,16 @@ float PixelActivity::scale_at(std::int64_t t) const {
   return static_cast<float>(2 * bin_us_) / static_cast<float>(covered);
 }
 
-void PixelActivity::values(std::size_t at, std::uint32_t bin, float scale, float& own, float& around) const {
+// Inlined into both callers: it is a few compares, and a call keeps the counts out of registers.
+__attribute__((always_inline)) inline void PixelActivity::values(std::size_t at, std::uint32_t bin, float scale, float& own, float& around) const {
   const Cell* above = &cells_[at - stride_ - 1];
   const Cell* row = &cells_[at - 1];
   const Cell* below = &cells_[at + stride_ - 1];
   own = static_cast<float>(count_at(row[1], bin)) * scale;
-  // The eight neighbours written out: no branch, and the compiler keeps the counts in registers.
-  const std::uint32_t busiest =
-      std::max({count_at(above[0], bin), count_at(above[1], bin), count_at(above[2], bin), count_at(row[0], bin), count_at(row[2], bin),
-                count_at(below[0], bin), count_at(below[1], bin), count_at(below[2], bin)});
-  around = static_cast<float>(busiest) * scale;
+  // The eight neighbours as a tree of maxima (an initializer list of them goes through memory).
+  const std::uint32_t a = std::max(count_at(above[0], bin), count_at(above[1], bin)), b = std::max(count_at(above[2], bin), count_at(row[0], bin));
+  const std::uint32_t c = std::max(count_at(row[2], bin), count_at(below[0], bin)), d = std::max(count_at(below[1], bin), count_at(below[2], bin));
+  around = static_cast<float>(std::max(std::max(a, b), std::max(c, d))) * scale;
 }
 
 void PixelActivity::measure(std::span<const Event> events, std::span<float> own, std::span<float> around) {
