@@ -25,9 +25,6 @@ SupportCounter::SupportCounter(const Geometry& geometry, const SupportCountParam
   stride_ = static_cast<std::size_t>(geometry.width + 2 * radius_);
   const std::size_t rows = static_cast<std::size_t>(geometry.height + 2 * radius_);
   for (auto& grid : last_) grid.assign(stride_ * rows, kNever);
-  for (int dy = -radius_; dy <= radius_; ++dy)
-    for (int dx = -radius_; dx <= radius_; ++dx)
-      if (dx != 0 || dy != 0) offsets_.push_back(static_cast<std::ptrdiff_t>(dy) * static_cast<std::ptrdiff_t>(stride_) + dx);
 }
 
 void SupportCounter::count(std::span<const Event> events, std::span<std::uint8_t> counts) {
@@ -52,16 +49,46 @@ void SupportCounter::count(std::span<const Event> events, std::span<std::uint8_t
   }
 }
 
-SupportCounter::Lanes SupportCounter::support_at(const std::vector<std::int32_t>& grid, std::size_t at, std::int32_t now) const {
-  // Each neighbour's age against every window at once, as one vector of 16 lanes (the unused
-  // windows 0, which no age is below): a broadcast, a compare and a subtract per neighbour,
-  // where auto-vectorisation gathered across neighbours instead and was four times slower.
-  Lanes within{};
-  for (const std::ptrdiff_t offset : offsets_) {
-    const std::int32_t age = now - grid[static_cast<std::size_t>(static_cast<std::ptrdiff_t>(at) + offset)];
-    within -= Lanes{} + age < windows_;  // true is -1 in a vector comparison
+namespace {
+
+// The square of radius R around `centre`, known at compile time so that it unrolls into loads at
+// fixed offsets from each row. A neighbour fired within window d when its time is after
+// now - window_d (`after`, one lane per window; no age is computed): a broadcast compare and a
+// subtract per neighbour, into two sums so that they do not wait on each other.
+template <int R, class Lanes>
+Lanes square_support(const std::int32_t* centre, std::ptrdiff_t stride, Lanes after) {
+  Lanes odd{}, even{};
+#pragma GCC unroll 15
+  for (int dy = -R; dy <= R; ++dy) {
+    const std::int32_t* row = centre + dy * stride;
+#pragma GCC unroll 15
+    for (int dx = -R; dx <= R; ++dx) {
+      if (dx == 0 && dy == 0) continue;
+      if ((dx + R) % 2) odd -= (Lanes{} + row[dx]) > after;  // true is -1 in a vector comparison
+      else even -= (Lanes{} + row[dx]) > after;
+    }
   }
-  return within;
+  return odd + even;
+}
+
+}  // namespace
+
+SupportCounter::Lanes SupportCounter::support_at(const std::vector<std::int32_t>& grid, std::size_t at, std::int32_t now) const {
+  // Every window's count at once, one lane each (the unused windows are 0: no time is after now).
+  // Lanes across the windows, not across neighbours: auto-vectorisation over the neighbours
+  // gathered them and was four times slower.
+  const Lanes after = (Lanes{} + now) - windows_;
+  const std::int32_t* centre = grid.data() + at;
+  const auto stride = static_cast<std::ptrdiff_t>(stride_);
+  switch (radius_) {
+    case 1: return square_support<1>(centre, stride, after);
+    case 2: return square_support<2>(centre, stride, after);
+    case 3: return square_support<3>(centre, stride, after);
+    case 4: return square_support<4>(centre, stride, after);
+    case 5: return square_support<5>(centre, stride, after);
+    case 6: return square_support<6>(centre, stride, after);
+    default: return square_support<7>(centre, stride, after);
+  }
 }
 
 void SupportCounter::count_probe(const Event& e, std::span<std::uint8_t> out) const {

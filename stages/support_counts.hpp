@@ -35,9 +35,8 @@ class SupportCounter {
   using Lanes = std::int32_t __attribute__((vector_size(4 * SupportCountParams::kMaxWindows)));
   Lanes windows_{};  // at most 2^30 us; unused ones 0
   // Last time per pixel and polarity, on a grid padded by the radius with "never" so that the
-  // square reads a fixed list of offsets with no border branches.
+  // square is read with no border branches.
   std::size_t stride_;
-  std::vector<std::ptrdiff_t> offsets_;  // the square around a pixel, the pixel itself left out
   void rebase(std::int64_t t);
   // Each window's count around grid cell `at` at time `now` (relative to the base).
   Lanes support_at(const std::vector<std::int32_t>& grid, std::size_t at, std::int32_t now) const;

@@ -3,6 +3,9 @@
 // and refusing parameters out of range.
 #include <gtest/gtest.h>
 
+#include <map>
+#include <tuple>
+
 #include <random>
 
 #include "stages/support_counts.hpp"
@@ -23,33 +26,31 @@ std::vector<std::uint8_t> counts_of(const Geometry& g, const SupportCountParams&
 
 TEST(SupportCounts, EqualADirectCountOverThePixelsLastEventsAndAnyCut) {
   const Geometry g{30, 20};
-  const SupportCountParams p{2, {1000, 10000, 100000}};
   const std::vector<Event> events = test::crowded_stream(g, 4000, 31);
-  const auto counts = counts_of(g, p, events, events.size());
-  std::size_t nonzero = 0;
-  for (std::size_t i = 0; i < events.size(); ++i) {
-    const Event& e = events[i];
-    for (std::size_t d = 0; d < p.windows(); ++d) {
-      // Each neighbour pixel's last event of the event's polarity before it, by search.
-      int expect = 0;
-      for (int dy = -p.radius; dy <= p.radius; ++dy)
-        for (int dx = -p.radius; dx <= p.radius; ++dx) {
-          if (dx == 0 && dy == 0) continue;
-          for (std::size_t j = i; j-- > 0;) {
-            const Event& o = events[j];
-            if (o.x == e.x + dx && o.y == e.y + dy && o.p == e.p) {
-              expect += e.t - o.t < p.windows_us[d];
-              break;
-            }
+  for (int radius = 1; radius <= 7; ++radius) {  // each square has code of its own
+    const SupportCountParams p{radius, {1000, 10000, 100000}};
+    const auto counts = counts_of(g, p, events, events.size());
+    // Each pixel's last event of each polarity so far, kept directly.
+    std::map<std::tuple<int, int, int>, std::int64_t> last;
+    std::size_t nonzero = 0;
+    for (std::size_t i = 0; i < events.size(); ++i) {
+      const Event& e = events[i];
+      for (std::size_t d = 0; d < p.windows(); ++d) {
+        int expect = 0;
+        for (int dy = -p.radius; dy <= p.radius; ++dy)
+          for (int dx = -p.radius; dx <= p.radius; ++dx) {
+            const auto it = last.find({e.x + dx, e.y + dy, e.p});
+            if ((dx != 0 || dy != 0) && it != last.end()) expect += e.t - it->second < p.windows_us[d];
           }
-        }
-      ASSERT_EQ(counts[i * p.windows() + d], expect) << "event " << i << " window " << d;
-      nonzero += expect > 0;
+        ASSERT_EQ(counts[i * p.windows() + d], expect) << "radius " << radius << " event " << i << " window " << d;
+        nonzero += expect > 0;
+      }
+      last[{e.x, e.y, e.p}] = e.t;
     }
+    EXPECT_GT(nonzero, events.size()) << "the stream should give support";
+    EXPECT_EQ(counts_of(g, p, events, 1), counts);
+    EXPECT_EQ(counts_of(g, p, events, 77), counts);
   }
-  EXPECT_GT(nonzero, events.size()) << "the stream should give support";
-  EXPECT_EQ(counts_of(g, p, events, 1), counts);
-  EXPECT_EQ(counts_of(g, p, events, 77), counts);
 }
 
 TEST(SupportCounts, EventsOutsideTheGeometryCountZeroAndChangeNothing) {
