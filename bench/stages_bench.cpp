@@ -92,7 +92,7 @@ void BM_SupportCounts(benchmark::State& state) {
   }
   state.SetItemsProcessed(static_cast<std::int64_t>(events.size() * state.iterations()));
 }
-BENCHMARK(BM_SupportCounts)->ArgName("radius")->DenseRange(2, 4)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SupportCounts)->ArgName("radius")->DenseRange(2, 5)->Unit(benchmark::kMillisecond);
 
 // The pixel activity over the whole sensor in stream order.
 void BM_PixelActivity(benchmark::State& state) {
