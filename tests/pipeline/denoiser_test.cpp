@@ -298,6 +298,17 @@ TEST(Denoiser, StreamInputsAreMeasuredAsTheGraphSamplesMeasureThem) {
   ASSERT_GT(rates.size(), 20u) << "the event rate should vary along the stream";
   const std::vector<float> stored = score_graph_samples(*model, samples);
   expect_scores_for_every_setting(model, stream.events, g, stored);
+  // At an adaptive operating point, with probes measured among the events: the decisions of one
+  // shard on one thread for every setting.
+  auto adaptive = std::make_shared<const GnnTransformer>(model->with_operating_point(OperatingPointParams{4, 20'000, 16, 32}));
+  DenoiserConfig one;
+  one.geometry = g;
+  one.threads = one.shards = 1;
+  const auto reference = run(adaptive, stream.events, one, 97);
+  std::vector<float> scores;
+  std::vector<std::uint8_t> keeps;
+  for (const Decision& d : reference) scores.push_back(d.score), keeps.push_back(d.keep);
+  expect_scores_for_every_setting(adaptive, stream.events, g, scores, &keeps);
 }
 
 TEST(Denoiser, CallbackDeliversInInputOrderAndCountsInvalidEvents) {
