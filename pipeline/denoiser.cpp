@@ -23,6 +23,7 @@
 #include "stages/adaptive_threshold.hpp"
 #include "stages/filters/event_filter.hpp"
 #include "stages/shard_stage.hpp"
+#include "stages/recycling_pool.hpp"
 #include "stages/stream_measures.hpp"
 
 namespace evd {
@@ -80,6 +81,8 @@ struct Denoiser::Impl {
   // Producer side (the caller's thread).
   std::mutex producer;  // held by push(), flush() and the deadline watch
   WorkChunkPtr pending;
+  // Chunks come back when the last stage lets go of them; in steady state none is allocated.
+  std::shared_ptr<RecyclingPool<WorkChunk>> chunk_pool = RecyclingPool<WorkChunk>::make();
   std::chrono::steady_clock::time_point pending_since;
   std::uint64_t next_chunk = 0;
   std::uint64_t next_event = 0;
@@ -277,7 +280,8 @@ struct Denoiser::Impl {
     std::int64_t entered = timing ? now_ns() : 0;
     for (const Event& in : events) {
       if (!pending) {
-        pending = std::make_shared<WorkChunk>();
+        pending = chunk_pool->take();
+        pending->clear();
         pending->seq = next_chunk++;
         pending->first_event = next_event;
         pending->events.reserve(chunk_size);

@@ -32,6 +32,17 @@ struct WorkChunk {
   std::vector<Probe> probes;
   EventMeasures probe_measures;
   std::vector<float> probe_scores;
+  // Empty, with every vector's capacity kept, for a chunk that is used again.
+  void clear() {
+    seq = first_event = 0;
+    events.clear();
+    decisions.clear();
+    enqueued_ns.clear();
+    measures.clear();
+    probes.clear();
+    probe_measures.clear();
+    probe_scores.clear();
+  }
 };
 using WorkChunkPtr = std::shared_ptr<WorkChunk>;
 

@@ -24,6 +24,7 @@ add_executable(evdenoise_tests
   stages/dvs_simulator_test.cpp
   stages/kogtl_test.cpp
   stages/graph_sampling_test.cpp
+  stages/recycling_pool_test.cpp
   stages/noise_rate_test.cpp
   stages/support_counts_test.cpp
   stages/adaptive_threshold_test.cpp
