@@ -36,9 +36,9 @@ std::uint32_t PixelActivity::bin_at(std::int64_t t) {
   return static_cast<std::uint32_t>(b - first_bin_);
 }
 
-float PixelActivity::scale_at(std::int64_t t) const {
+float PixelActivity::scale_at(std::int64_t t, std::uint32_t bin) const {
   if (floor_us_ == 0) return 1.f;
-  const std::int64_t window_start = std::max(first_t_, (bin_of(t, bin_us_) - 1) * bin_us_);
+  const std::int64_t window_start = std::max(first_t_, (first_bin_ + static_cast<std::int64_t>(bin) - 1) * bin_us_);
   const std::int64_t covered = std::max(t - window_start, floor_us_);
   return static_cast<float>(2 * bin_us_) / static_cast<float>(covered);
 }
@@ -76,7 +76,7 @@ void PixelActivity::measure(std::span<const Event> events, std::span<float> own,
     }
     const std::uint32_t bin = bin_at(e.t);
     const std::size_t at = cell_of(e.x, e.y);
-    values(at, bin, scale_at(e.t), own[i], around[i]);
+    values(at, bin, scale_at(e.t, bin), own[i], around[i]);
     Cell& c = cells_[at];
     if (c.bin != bin) {
       c.previous = c.bin == bin - 1 ? c.current : 0;
@@ -92,7 +92,8 @@ void PixelActivity::measure_probe(const Event& e, float& own, float& around) con
     own = around = 0.f;
     return;
   }
-  values(cell_of(e.x, e.y), static_cast<std::uint32_t>(bin_of(e.t, bin_us_) - first_bin_), scale_at(e.t), own, around);
+  const auto bin = static_cast<std::uint32_t>(bin_of(e.t, bin_us_) - first_bin_);
+  values(cell_of(e.x, e.y), bin, scale_at(e.t, bin), own, around);
 }
 
 }  // namespace evd

@@ -47,7 +47,7 @@ class PixelActivity {
   };
   static std::uint32_t count_at(const Cell& c, std::uint32_t bin);  // events in bins `bin` - 1 and `bin`
   void values(std::size_t at, std::uint32_t bin, float scale, float& own, float& around) const;
-  float scale_at(std::int64_t t) const;  // 1 for raw counts
+  float scale_at(std::int64_t t, std::uint32_t bin) const;  // at time t, in relative bin `bin`; 1 for raw counts
   std::uint32_t bin_at(std::int64_t t);  // relative to the first event's bin, which it sets
   std::size_t cell_of(int x, int y) const { return static_cast<std::size_t>(y + 1) * stride_ + static_cast<std::size_t>(x + 1); }
 

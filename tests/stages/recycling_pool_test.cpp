@@ -31,12 +31,15 @@ TEST(RecyclingPool, ObjectsReturnedOnOtherThreadsOutliveThePoolsOwner) {
   auto pool = RecyclingPool<std::vector<int>>::make();
   std::vector<std::shared_ptr<std::vector<int>>> taken;
   for (int i = 0; i < 64; ++i) taken.push_back(pool->take());
-  pool.reset();  // the objects keep it alive
+  const std::weak_ptr<RecyclingPool<std::vector<int>>> watch = pool;
+  pool.reset();
+  EXPECT_FALSE(watch.expired()) << "the objects keep the pool alive";
   std::thread other([held = std::move(taken)]() mutable {
     for (auto& t : held) t->push_back(1);
     held.clear();  // every object back, then the pool goes with the last
   });
   other.join();
+  EXPECT_TRUE(watch.expired());
 }
 
 }  // namespace
