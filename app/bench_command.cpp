@@ -1,5 +1,6 @@
 // `evdenoise bench`: the pipeline end to end on a real recording, looped to a target length, for
-// each mode x thread count: throughput, per-event latency from push to decision, peak memory.
+// each mode x thread count: throughput, per-event latency from push to decision (a histogram:
+// recording it must not slow the run), peak memory.
 #include <sys/resource.h>
 #include <tbb/global_control.h>
 
@@ -34,16 +35,9 @@ struct Result {
   std::string mode;
   int threads;
   std::uint64_t events;
-  double seconds, p50_us, p99_us, p999_us;
+  double seconds, p50_us, p99_us, p999_us, max_us;
   long peak_rss_mib;
 };
-
-double percentile(std::vector<std::int64_t>& v, double q) {
-  if (v.empty()) return 0;
-  const auto k = static_cast<std::size_t>(q * static_cast<double>(v.size() - 1));
-  std::nth_element(v.begin(), v.begin() + static_cast<long>(k), v.end());
-  return static_cast<double>(v[k]) / 1000.0;
-}
 
 }  // namespace
 
@@ -110,10 +104,12 @@ Runner add_bench_command(CLI::App& app) {
       }
       denoiser.flush();
       const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-      std::vector<std::int64_t> lat = denoiser.take_latencies();
+      const LatencyHistogram lat = denoiser.take_latencies();
       decided += denoiser.pull(drain);
       if (decided != pushed) throw std::runtime_error("bench: " + std::to_string(pushed) + " events in, " + std::to_string(decided) + " decisions out");
-      return Result{mode, threads, pushed, seconds, percentile(lat, 0.5), percentile(lat, 0.99), percentile(lat, 0.999), peak_rss_kib() / 1024};
+      if (lat.count() != pushed) throw std::runtime_error("bench: " + std::to_string(lat.count()) + " latencies for " + std::to_string(pushed) + " events");
+      return Result{mode, threads, pushed, seconds, lat.quantile_ns(0.5) / 1e3, lat.quantile_ns(0.99) / 1e3, lat.quantile_ns(0.999) / 1e3,
+                    static_cast<double>(lat.max_ns()) / 1e3, peak_rss_kib() / 1024};
     };
     // Rounds run every configuration once, in turn, so that what the shared machine does to one
     // round it does to all its configurations; ratios are taken within a round.
@@ -139,20 +135,20 @@ Runner add_bench_command(CLI::App& app) {
       std::sort(v.begin(), v.end());
       return v.empty() ? 0.0 : v[v.size() / 2];
     };
-    std::printf("\n| mode | threads | events | Mev/s (median of %d) | range | ns/event | latency p50 (us) | p99 (us) | p99.9 (us) | peak RSS (MiB) |\n", a->repeat);
-    std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
+    std::printf("\n| mode | threads | events | Mev/s (median of %d) | range | ns/event | latency p50 (us) | p99 (us) | p99.9 (us) | max (us) | peak RSS (MiB) |\n", a->repeat);
+    std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
     nlohmann::json out = {{"input", a->in}, {"rounds", a->repeat}, {"batch", a->denoiser.batch}, {"results", nlohmann::json::array()}};
     for (auto& c : configs) {
       // The median round by throughput stands for the configuration, latencies included.
       std::sort(c.rounds.begin(), c.rounds.end(), [&](const Result& x, const Result& y) { return rate_of(x) < rate_of(y); });
       const Result& r = c.rounds[c.rounds.size() / 2];
       const double rate = rate_of(r);
-      std::printf("| %s | %d | %llu | %.2f | %.2f-%.2f | %.0f | %.1f | %.1f | %.1f | %ld |\n", r.mode.c_str(), r.threads,
+      std::printf("| %s | %d | %llu | %.2f | %.2f-%.2f | %.0f | %.1f | %.1f | %.1f | %.0f | %ld |\n", r.mode.c_str(), r.threads,
                   static_cast<unsigned long long>(r.events), rate / 1e6, rate_of(c.rounds.front()) / 1e6, rate_of(c.rounds.back()) / 1e6,
-                  1e9 / rate, r.p50_us, r.p99_us, r.p999_us, r.peak_rss_mib);
+                  1e9 / rate, r.p50_us, r.p99_us, r.p999_us, r.max_us, r.peak_rss_mib);
       out["results"].push_back({{"mode", r.mode}, {"threads", r.threads}, {"events", r.events}, {"events_per_s", rate},
                                 {"events_per_s_each_round", c.rates_in_order}, {"latency_p50_us", r.p50_us}, {"latency_p99_us", r.p99_us},
-                                {"latency_p999_us", r.p999_us}, {"peak_rss_mib", r.peak_rss_mib}});
+                                {"latency_p999_us", r.p999_us}, {"latency_max_us", r.max_us}, {"peak_rss_mib", r.peak_rss_mib}});
     }
     // Scaling: per round, each thread count against the first, then the median over rounds.
     for (const std::string& mode : a->modes) {
@@ -169,7 +165,7 @@ Runner add_bench_command(CLI::App& app) {
       }
     }
     std::ofstream(a->json) << out.dump(2) << "\n";
-    std::printf("\nresults written to %s (peak RSS: the process's, during the run; it includes the recording held in memory and the per-event latency record)\n", a->json.c_str());
+    std::printf("\nresults written to %s (peak RSS: the process's, during the run; it includes the recording held in memory)\n", a->json.c_str());
     return 0;
   };
 }

@@ -99,7 +99,7 @@ struct Denoiser::Impl {
   std::atomic<std::uint64_t> kept{0}, removed{0}, delivered{0};
   std::atomic<bool> recording{false};
   std::mutex latency_mutex;
-  std::vector<std::int64_t> latencies;
+  LatencyHistogram latencies;
 
   Impl(std::shared_ptr<const GnnTransformer> m, std::unique_ptr<EventFilter> f, DenoiserConfig c)
       // `threads` counts the caller's thread: the arena keeps a slot for it and asks for
@@ -217,7 +217,7 @@ struct Denoiser::Impl {
     if (recording) {
       const std::int64_t t = now_ns();
       std::lock_guard lock(latency_mutex);
-      for (auto start : c->enqueued_ns) latencies.push_back(t - start);
+      for (const auto& run : c->entered) latencies.add(t - run.ns, run.events);
     }
     if (callback) callback(c->events, c->decisions);
     else decisions.enqueue_bulk(deliver_token, c->decisions.begin(), c->decisions.size());
@@ -301,7 +301,11 @@ struct Denoiser::Impl {
       }
       pending->events.push_back(e);
       pending->decisions.push_back(d);
-      if (timing) pending->enqueued_ns.push_back(entered);
+      if (timing) {
+        auto& runs = pending->entered;
+        if (runs.empty() || runs.back().ns != entered) runs.push_back({entered, 0});
+        ++runs.back().events;
+      }
       ++next_event;
       if (pending->events.size() >= chunk_size) {
         submit();
@@ -371,7 +375,7 @@ DenoiserCounts Denoiser::counts() const {
 
 const DenoiserConfig& Denoiser::config() const { return impl_->config; }
 void Denoiser::record_latency(bool on) { impl_->recording = on; }
-std::vector<std::int64_t> Denoiser::take_latencies() {
+LatencyHistogram Denoiser::take_latencies() {
   std::lock_guard lock(impl_->latency_mutex);
   return std::exchange(impl_->latencies, {});
 }

@@ -29,6 +29,7 @@
 #include <vector>
 
 #include "model/gnn_transformer.hpp"
+#include "pipeline/latency_histogram.hpp"
 #include "stages/work_chunk.hpp"
 
 namespace evd {
@@ -89,9 +90,10 @@ class Denoiser {
 
   DenoiserCounts counts() const;
   const DenoiserConfig& config() const;
-  // Per-event time from push() to decision, nanoseconds, when recording is on (benchmarks).
+  // The time of each event from push() to its decision, while recording is on (benchmarks); as
+  // a histogram, so that recording stays cheap. take_latencies() empties it.
   void record_latency(bool on);
-  std::vector<std::int64_t> take_latencies();
+  LatencyHistogram take_latencies();
 
  private:
   struct Impl;

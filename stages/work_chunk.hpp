@@ -24,7 +24,13 @@ struct WorkChunk {
   std::uint64_t first_event = 0;  // stream position of events[0]
   std::vector<Event> events;
   std::vector<Decision> decisions;  // filled by the shards' inference, one per event
-  std::vector<std::int64_t> enqueued_ns;  // per event, when it entered the pipeline (for latency)
+  // When its events entered the pipeline, for latency: runs of consecutive events that entered
+  // together (one push, or what a push sent on after waiting for room). Empty unless recorded.
+  struct Entered {
+    std::int64_t ns;
+    std::uint32_t events;
+  };
+  std::vector<Entered> entered;
   // Per event, what the model reads beside its graph (stages/stream_measures.hpp); else empty.
   EventMeasures measures;
   // For a model with an adaptive operating point (stages/adaptive_threshold.hpp): probes, with
@@ -37,7 +43,7 @@ struct WorkChunk {
     seq = first_event = 0;
     events.clear();
     decisions.clear();
-    enqueued_ns.clear();
+    entered.clear();
     measures.clear();
     probes.clear();
     probe_measures.clear();

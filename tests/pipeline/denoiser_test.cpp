@@ -384,6 +384,42 @@ TEST(Denoiser, DeadlineSendsAPartialBatchWithoutAnotherPush) {
   EXPECT_EQ(out.size(), events.size());
 }
 
+// Latency is recorded for every event while recording is on, for none otherwise, and the record
+// is emptied by taking it; the decisions are the same either way.
+TEST(Denoiser, RecordsOneLatencyPerEventOnlyWhileAsked) {
+  const Geometry g{30, 30};
+  auto model = std::make_shared<const GnnTransformer>(GnnTransformer::random(ModelSpec{}, 4));
+  const auto events = test::crowded_stream(g, 1200, 5);
+  for (const auto& [mode, threads] : {std::pair{Mode::batch, 2}, std::pair{Mode::sequential, 1}}) {
+    DenoiserConfig c;
+    c.geometry = g;
+    c.mode = mode;
+    c.threads = threads;
+    c.batch_size = 64;
+    Denoiser d(model, c);
+    const std::span<const Event> all(events);
+    d.push(all.first(300));  // not recorded
+    d.record_latency(true);
+    d.push(all.subspan(300, 500));
+    for (std::size_t i = 800; i < 1000; i += 7) d.push(all.subspan(i, std::min<std::size_t>(7, 1000 - i)));
+    d.flush();
+    const LatencyHistogram recorded = d.take_latencies();
+    d.record_latency(false);
+    d.push(all.subspan(1000));
+    d.flush();
+    EXPECT_EQ(recorded.count(), 700u) << "mode " << static_cast<int>(mode);
+    EXPECT_GE(recorded.quantile_ns(0.0), 0.0);
+    EXPECT_LE(recorded.quantile_ns(0.99), static_cast<double>(recorded.max_ns()));
+    EXPECT_EQ(d.take_latencies().count(), 0u);
+    std::vector<Decision> out;
+    d.pull(out);
+    DenoiserConfig plain = c;
+    const auto want = run(model, events, plain, 4096);
+    ASSERT_EQ(out.size(), want.size());
+    for (std::size_t i = 0; i < out.size(); ++i) ASSERT_EQ(out[i].score, want[i].score) << "event " << i;
+  }
+}
+
 TEST(Denoiser, OneShotProcessWritesTheKeptEvents) {
   const Geometry g{30, 30};
   auto model = std::make_shared<const GnnTransformer>(GnnTransformer::random(ModelSpec{}, 6));
