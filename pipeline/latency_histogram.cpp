@@ -37,13 +37,6 @@ void LatencyHistogram::add(std::int64_t ns, std::uint64_t count) {
   max_ = std::max(max_, static_cast<std::int64_t>(v));
 }
 
-void LatencyHistogram::merge(const LatencyHistogram& other) {
-  if (other.buckets_.size() > buckets_.size()) buckets_.resize(other.buckets_.size(), 0);
-  for (std::size_t b = 0; b < other.buckets_.size(); ++b) buckets_[b] += other.buckets_[b];
-  count_ += other.count_;
-  max_ = std::max(max_, other.max_);
-}
-
 double LatencyHistogram::quantile_ns(double q) const {
   if (count_ == 0) return 0;
   q = std::clamp(q, 0.0, 1.0);

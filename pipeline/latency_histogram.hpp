@@ -13,7 +13,6 @@ class LatencyHistogram {
  public:
   // `count` events of latency `ns` (negative counts as 0).
   void add(std::int64_t ns, std::uint64_t count = 1);
-  void merge(const LatencyHistogram& other);
 
   std::uint64_t count() const { return count_; }
   std::int64_t max_ns() const { return max_; }  // exact; 0 when empty

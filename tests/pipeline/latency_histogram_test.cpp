@@ -1,5 +1,5 @@
 // The latency histogram: counts are kept exactly, quantiles fall within 0.8 % of the values they
-// stand for (against a sorted list), and merging is adding.
+// stand for (against a sorted list), and a count of n is n single events.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -49,17 +49,17 @@ TEST(LatencyHistogram, QuantilesWithinTheBucketPrecisionOfASortedList) {
   }
 }
 
-TEST(LatencyHistogram, CountsAddAndMergeIsAdding) {
-  LatencyHistogram a, b, both;
+TEST(LatencyHistogram, CountsAdd) {
+  LatencyHistogram a, one_by_one;
   a.add(1'000, 3);
   a.add(5'000'000, 1);
-  b.add(70'000, 2);
-  b.add(0, 0);  // nothing
-  for (const auto& [v, n] : {std::pair{1'000, 3}, std::pair{5'000'000, 1}, std::pair{70'000, 2}}) both.add(v, static_cast<std::uint64_t>(n));
-  a.merge(b);
+  a.add(70'000, 2);
+  a.add(0, 0);  // nothing
+  for (const auto& [v, n] : {std::pair{1'000, 3}, std::pair{5'000'000, 1}, std::pair{70'000, 2}})
+    for (int i = 0; i < n; ++i) one_by_one.add(v);
   EXPECT_EQ(a.count(), 6u);
   EXPECT_EQ(a.max_ns(), 5'000'000);
-  for (const double q : {0.0, 0.4, 0.6, 0.8, 1.0}) EXPECT_EQ(a.quantile_ns(q), both.quantile_ns(q)) << "q " << q;
+  for (const double q : {0.0, 0.4, 0.6, 0.8, 1.0}) EXPECT_EQ(a.quantile_ns(q), one_by_one.quantile_ns(q)) << "q " << q;
   EXPECT_NEAR(a.quantile_ns(0.0), 1'000, 1'000 / 128.0);
   EXPECT_NEAR(a.quantile_ns(0.7), 70'000, 70'000 / 128.0);
   EXPECT_NEAR(a.quantile_ns(1.0), 5'000'000, 5'000'000 / 128.0);
