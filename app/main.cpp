@@ -1,21 +1,14 @@
 // evdenoise: event-camera denoising from the command line.
 #include <CLI/CLI.hpp>
-#include <spdlog/sinks/stdout_color_sinks.h>
-#include <spdlog/spdlog.h>
 
 #include "app/commands.hpp"
-#include "io/error.hpp"
-#include "model/safetensors.hpp"
+#include "app/program.hpp"
 
 int main(int argc, char** argv) {
-  auto logger = spdlog::stderr_color_mt("evdenoise");
-  spdlog::set_default_logger(logger);
-  spdlog::set_pattern("[%l] %v");
+  if (int code = 0; evd::app::run_trainer_if_asked(argc, argv, code)) return code;
 
-  CLI::App app{"evdenoise: removes noise from event-camera streams"};
+  CLI::App app{"evdenoise: removes noise from event-camera streams", "evdenoise"};
   app.require_subcommand(1);
-  bool verbose = false;
-  app.add_flag("-v,--verbose", verbose, "log decisions such as detected units");
   std::vector<std::pair<CLI::App*, evd::app::Runner>> commands;
   const auto add = [&](evd::app::Runner (*adder)(CLI::App&)) {
     const std::size_t before = app.get_subcommands({}).size();
@@ -34,26 +27,13 @@ int main(int argc, char** argv) {
   add(evd::app::add_label_command);
   add(evd::app::add_dataset_command);
   add(evd::app::add_eval_command);
-#ifdef EVD_HAVE_TORCH
-  add(evd::app::add_train_command);
-#endif
+  // Listed for --help only: run_trainer_if_asked() hands `train` to evdenoise-train before parsing.
+  app.add_subcommand("train", "train the GNN-Transformer on a graph-sample file: runs evdenoise-train (libtorch) from this program's folder")
+      ->allow_extras();
 
-  CLI11_PARSE(app, argc, argv);
-  if (verbose) spdlog::set_level(spdlog::level::debug);
-  try {
+  return evd::app::run_program(app, argc, argv, [&] {
     for (auto& [command, run] : commands)
       if (command->parsed()) return run();
-  } catch (const evd::FormatError& e) {
-    spdlog::error("{}", e.what());
-    return 2;
-  } catch (const evd::ModelError& e) {
-    spdlog::error("{}", e.what());
-    return 2;
-  } catch (const CLI::Error& e) {
-    return app.exit(e);
-  } catch (const std::exception& e) {
-    spdlog::error("{}", e.what());
-    return 1;
-  }
-  return 0;
+    return 0;
+  });
 }

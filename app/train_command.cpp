@@ -1,6 +1,7 @@
-// `evdenoise train --data DATASET --out MODEL`: trains the GNN-Transformer with libtorch on a
-// graph-sample file, exports the weights the pipeline loads, and reports the test split as the
-// Eigen model scores it (the file that was written, read back). Built when libtorch is found.
+// `evdenoise-train --data DATASET --out MODEL` (or `evdenoise train ...`): trains the
+// GNN-Transformer with libtorch on a graph-sample file, exports the weights the pipeline loads,
+// and reports the test split as the Eigen model scores it (the file that was written, read back).
+// Built when libtorch is found.
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -30,8 +31,8 @@ std::string source_commit() {
 
 }  // namespace
 
-Runner add_train_command(CLI::App& app) {
-  auto* cmd = app.add_subcommand("train", "train the GNN-Transformer on a graph-sample file (libtorch)");
+Runner add_train_options(CLI::App& cmd_app) {
+  CLI::App* cmd = &cmd_app;
   struct Args {
     std::string data, out;
     TrainConfig config;

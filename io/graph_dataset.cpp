@@ -112,6 +112,7 @@ void write_graph_samples(const std::string& path, const GraphSamples& s) {
       (!s.noise_rate.empty() && s.noise_rate.size() != n) || s.support_counts.size() != n * s.support_windows_us.size() ||
       (!s.event_rate.empty() && s.event_rate.size() != n) || (!s.activity.empty() && s.activity.size() != 2 * n))
     throw FormatError(path, 0, "graph samples of inconsistent sizes");
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);  // the FormatError says what failed; no HDF5 stack dump on stderr
   Id file(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
   if (!file.ok()) throw FormatError(path, 0, "cannot create the HDF5 file");
   Id group_plist(H5Pcreate(H5P_GROUP_CREATE), H5Pclose);
@@ -157,6 +158,7 @@ void write_graph_samples(const std::string& path, const GraphSamples& s) {
 }
 
 GraphSamples read_graph_samples(const std::string& path) {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);  // the FormatError says what failed; no HDF5 stack dump on stderr
   Id file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
   if (!file.ok()) throw FormatError(path, 0, "not a readable HDF5 file");
   Id group(H5Gopen2(file.get(), "samples", H5P_DEFAULT), H5Gclose);

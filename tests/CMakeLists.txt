@@ -33,7 +33,8 @@ add_executable(evdenoise_tests
   stages/filters_test.cpp
   pipeline/denoiser_test.cpp
   pipeline/latency_histogram_test.cpp
-  pipeline/evaluation_test.cpp)
+  pipeline/evaluation_test.cpp
+  app/programs_test.cpp)
 target_link_libraries(evdenoise_tests PRIVATE evdenoise::evdenoise GTest::gtest_main ${HDF5_C_LIBRARIES} nlohmann_json::nlohmann_json)
 target_include_directories(evdenoise_tests PRIVATE ${HDF5_INCLUDE_DIRS})
 target_compile_definitions(evdenoise_tests PRIVATE

@@ -4,6 +4,7 @@
 // the same weights for the same seed. Built only when libtorch is found.
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <nlohmann/json.hpp>
@@ -266,6 +267,17 @@ TEST(Trainer, TagWeightsGiveEveryTagTheSameTotal) {
   const torch::Tensor test = tag_weights(s, 1);
   EXPECT_FLOAT_EQ(test[0].item<float>(), 1.f);
   EXPECT_FLOAT_EQ(test[1].item<float>(), 1.f);
+}
+
+// `evdenoise train` is `evdenoise-train` run from the program's folder, with its arguments passed on.
+TEST(Trainer, RunsAsEvdenoiseTrain) {
+  std::string help;
+  ASSERT_EQ(test::run_cli("train --help", &help), 0);
+  EXPECT_NE(help.find("evdenoise-train"), std::string::npos) << help;
+  EXPECT_NE(help.find("--stream-inputs"), std::string::npos) << help;
+  test::ScratchDir dir;
+  EXPECT_EQ(test::run_cli("-v train --data " + dir.file("missing.h5") + " --out " + dir.file("model.safetensors")), 2);  // a bad input file
+  EXPECT_FALSE(std::filesystem::exists(dir.file("model.safetensors")));
 }
 
 }  // namespace

@@ -1,0 +1,55 @@
+// The command-line program's own promises: it starts without libtorch (the trainer is a program of
+// its own), and `evdenoise train` says plainly when that program is not beside it.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+#include "tests/support.hpp"
+
+namespace evd::test {
+namespace {
+
+std::string output_of(const std::string& command, int* status) {
+  std::string out;
+  std::FILE* pipe = popen(command.c_str(), "r");
+  if (!pipe) return out;
+  char buf[4096];
+  for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, pipe)) > 0;) out.append(buf, n);
+  const int raw = pclose(pipe);
+  *status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  return out;
+}
+
+TEST(Programs, EvdenoiseLinksNoLibtorch) {
+  int status = -1;
+  const std::string libraries = output_of("ldd '" EVD_CLI_PATH "' 2>&1", &status);
+  ASSERT_EQ(status, 0) << libraries;
+  EXPECT_NE(libraries.find("libc.so"), std::string::npos) << libraries;  // ldd did list them
+  EXPECT_EQ(libraries.find("libtorch"), std::string::npos) << libraries;
+  EXPECT_EQ(libraries.find("libc10"), std::string::npos) << libraries;
+}
+
+TEST(Programs, TrainWithoutTheTrainerBesideItSaysWhatIsMissing) {
+  ScratchDir dir;
+  const std::filesystem::path alone = dir.file("evdenoise");
+  std::error_code linked;
+  std::filesystem::create_hard_link(EVD_CLI_PATH, alone, linked);
+  if (linked) std::filesystem::copy_file(EVD_CLI_PATH, alone);
+  int status = -1;
+  const std::string said = output_of("'" + alone.string() + "' -v train --help 2>&1", &status);
+  EXPECT_EQ(status, 1);
+  EXPECT_NE(said.find((alone.parent_path() / "evdenoise-train").string() + " does not exist"), std::string::npos) << said;
+  EXPECT_NE(said.find("libtorch"), std::string::npos) << said;
+}
+
+TEST(Programs, HelpListsTheTrainCommand) {
+  std::string help;
+  ASSERT_EQ(run_cli("--help", &help), 0);
+  EXPECT_NE(help.find("train"), std::string::npos) << help;
+  EXPECT_NE(help.find("evdenoise-train"), std::string::npos) << help;
+}
+
+}  // namespace
+}  // namespace evd::test
