@@ -14,7 +14,10 @@ namespace {
 void print_summary(const EventReader& reader, const StreamSummary& s) {
   std::printf("file            %s\n", reader.path().c_str());
   std::printf("format          %s\n", std::string(format_name(reader.format())).c_str());
-  std::printf("geometry        %s\n", reader.geometry().to_string().c_str());
+  if (reader.geometry_given())
+    std::printf("geometry        %s\n", reader.geometry().to_string().c_str());
+  else
+    std::printf("geometry        unknown: the file gives none (the x and y ranges below are what its events use; pass --geometry WxH to the commands that need one)\n");
   std::printf("events          %llu\n", static_cast<unsigned long long>(s.events));
   if (s.events) {
     std::printf("time            %lld -> %lld us\n", static_cast<long long>(s.first_t), static_cast<long long>(s.last_t));
@@ -34,7 +37,7 @@ void print_summary(const EventReader& reader, const StreamSummary& s) {
     std::printf("stream          %d %s '%s' %s %s\n", stream.id, stream.type.c_str(), stream.name.c_str(),
                 stream.geometry.to_string().c_str(), stream.source.c_str());
   const ReadStats& st = reader.stats();
-  std::printf("out of geometry %llu\n", static_cast<unsigned long long>(st.out_of_geometry));
+  if (reader.geometry_given() || st.out_of_geometry > 0) std::printf("out of geometry %llu\n", static_cast<unsigned long long>(st.out_of_geometry));
   std::printf("backwards steps %llu (largest %lld us, dropped %llu)\n", static_cast<unsigned long long>(st.backwards_steps),
               static_cast<long long>(st.largest_backwards_step_us), static_cast<unsigned long long>(st.dropped_backwards));
   std::printf("counter wraps   %llu\n", static_cast<unsigned long long>(st.wraps));
@@ -51,7 +54,9 @@ Runner add_info_command(CLI::App& app) {
   cmd->add_option("FILE", *path, "event file")->required();
   flags->add_to(*cmd);
   return [path, flags]() {
-    auto reader = open_reader(*path, flags->options());
+    ReaderOptions options = flags->options();
+    options.geometry_optional = true;  // a file without one is described, not refused
+    auto reader = open_reader(*path, options);
     StreamSummary summary;
     Progress progress("reading", reader->file_size());
     EventChunk chunk;

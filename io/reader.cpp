@@ -40,6 +40,9 @@ void ReaderBase::settle_geometry(Geometry from_file, const std::string& where_lo
     geometry_ = from_file;
   } else if (options_.geometry.known()) {
     geometry_ = options_.geometry;
+  } else if (options_.geometry_optional) {
+    geometry_ = {std::numeric_limits<std::int16_t>::max(), std::numeric_limits<std::int16_t>::max()};
+    geometry_given_ = false;
   } else {
     throw FormatError(path_, 0,
                       "sensor geometry unknown: " + where_looked + " give none; pass it (e.g. --geometry 346x260)");

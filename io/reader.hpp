@@ -38,6 +38,10 @@ struct ReaderOptions {
   std::string aedat4_stream;        // stream id or originalOutputName; empty: first EVTS stream
   BackwardsPolicy backwards = BackwardsPolicy::clamp;
   std::size_t buffer_bytes = std::size_t{1} << 20;
+  // For describing a file: one that gives no geometry, with none passed, opens anyway;
+  // geometry_given() is then false and geometry() the widest the coordinates can take (32767 x
+  // 32767), so that every event is passed on and its x and y ranges can be observed.
+  bool geometry_optional = false;
 };
 
 // One stream of a multi-stream file (AEDAT 4.0, AEDAT 3.1 sources).
@@ -71,6 +75,8 @@ class EventReader {
   Format format() const { return format_; }
   const std::string& path() const { return path_; }
   Geometry geometry() const { return geometry_; }
+  // False when neither the file nor the options gave a geometry (ReaderOptions::geometry_optional).
+  bool geometry_given() const { return geometry_given_; }
   bool has_labels() const { return has_labels_; }
   const ReadStats& stats() const { return stats_; }
   const std::vector<StreamDescription>& streams() const { return streams_; }
@@ -88,6 +94,7 @@ class EventReader {
   Format format_;
   ReaderOptions options_;
   Geometry geometry_;
+  bool geometry_given_ = true;
   bool has_labels_ = false;
   ReadStats stats_;
   std::vector<StreamDescription> streams_;
@@ -100,7 +107,8 @@ class EventReader {
 
 // Opens `path` for streaming; the format comes from `options.format`, else the content, else the
 // extension. Throws FormatError when the file cannot be opened or its header is bad, and when no
-// geometry is known (neither the file nor `options.geometry` gives one).
+// geometry is known (neither the file nor `options.geometry` gives one) unless
+// `options.geometry_optional`.
 std::unique_ptr<EventReader> open_reader(const std::string& path, const ReaderOptions& options = {});
 
 // Reads a whole stream into memory: for tests and small files only.

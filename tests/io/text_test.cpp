@@ -74,5 +74,32 @@ TEST(TextFormat, NoGeometryIsAClearError) {
   EXPECT_THROW(open_reader(path), FormatError);
 }
 
+// For `evdenoise info`: a file with no geometry is described rather than refused; the events pass
+// whatever their coordinates, so that their ranges can be observed.
+TEST(TextFormat, NoGeometryOpensWhenOptionalAndPassesEveryEvent) {
+  test::ScratchDir dir;
+  const std::string path = dir.file("nogeometry.txt");
+  test::write_bytes(path, "1 0 0 1\n2 1200 700 0\n3 -1 5 1\n");
+  ReaderOptions optional;
+  optional.geometry_optional = true;
+  auto reader = open_reader(path, optional);
+  EXPECT_FALSE(reader->geometry_given());
+  EventChunk all, chunk;
+  while (reader->read(chunk)) all.events.insert(all.events.end(), chunk.events.begin(), chunk.events.end());
+  ASSERT_EQ(all.events.size(), 2u);  // the negative x is counted, not passed
+  EXPECT_EQ(all.events[1].x, 1200);
+  EXPECT_EQ(all.events[1].y, 700);
+  EXPECT_EQ(reader->stats().out_of_geometry, 1u);
+  optional.geometry = {640, 480};  // one that is given still rules
+  EXPECT_TRUE(open_reader(path, optional)->geometry_given());
+
+  std::string said;
+  ASSERT_EQ(test::run_cli("info " + path, &said), 0);
+  EXPECT_NE(said.find("geometry        unknown"), std::string::npos) << said;
+  EXPECT_NE(said.find("x range         0..1200"), std::string::npos) << said;
+  EXPECT_NE(said.find("y range         0..700"), std::string::npos) << said;
+  EXPECT_NE(test::run_cli("filter " + path + " " + dir.file("out.txt") + " --filter nnb"), 0);  // still asks for a geometry
+}
+
 }  // namespace
 }  // namespace evd
