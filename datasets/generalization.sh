@@ -30,7 +30,7 @@
 #   streams' results to OUT_DIR/NAME/ and the table to OUT_DIR/NAME.md (default test,
 #   generalization), so that several models share the streams and the tuning.
 # Writes OUT_DIR/streams/ (the labelled streams), OUT_DIR/tune/*.eval, OUT_DIR/test/*.eval (each
-# with transfer.json and transfer-roc.png) and OUT_DIR/generalization.md, the table the README
+# with transfer.json and transfer-roc.png) and OUT_DIR/generalization.md, the table docs/results.md
 # quotes. About 25 minutes on this 2-core VM. Needs build/app/evdenoise, jq and ../shared/data.
 set -euo pipefail
 cd "$(dirname "$0")/.."

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
-# The README's filter comparison: demo-01.aedat4 (real DAVIS346) with 5 Hz/pixel injected shot
+# The filter comparison of docs/results.md: demo-01.aedat4 (real DAVIS346) with 5 Hz/pixel injected shot
 # noise, every classical filter through `evdenoise eval` (the paper's balanced protocol), and the
-# ROC and SR/NR charts copied beside the README.
+# ROC and SR/NR charts copied into docs/img/.
 # Usage: scripts/eval-demo.sh [OUT_DIR (default out/eval-demo-01)] [extra eval options, e.g. --model FILE]
 # Needs build/app/evdenoise (scripts/run.sh or scripts/build.sh build) and ../shared/data.
 set -euo pipefail
