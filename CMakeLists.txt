@@ -75,7 +75,9 @@ find_library(OpenCV_CORE_LIBRARY opencv_core REQUIRED)
 find_library(OpenCV_IMGPROC_LIBRARY opencv_imgproc REQUIRED)
 set(OpenCV_IMGPROC_LIBRARIES ${OpenCV_IMGPROC_LIBRARY} ${OpenCV_CORE_LIBRARY})
 
-# The library: everything the program, tests, benchmarks and examples link ---------------------
+# The library a program embeds (evdenoise::evdenoise: events, readers and writers, the filters,
+# the model's inference, the pipeline; no OpenCV, cairo or libtorch) and the lab on top of it
+# (evdenoise::lab: pictures, charts, labelled data, graph samples, evaluation) ---------------------
 add_subdirectory(io)
 add_subdirectory(model)
 add_subdirectory(stages)
@@ -85,6 +87,9 @@ add_library(evdenoise INTERFACE)
 target_link_libraries(evdenoise INTERFACE evdenoise_io evdenoise_model evdenoise_stages evdenoise_pipeline TBB::tbb Eigen3::Eigen)
 target_include_directories(evdenoise INTERFACE ${CONCURRENTQUEUE_INCLUDE_DIR})
 add_library(evdenoise::evdenoise ALIAS evdenoise)
+add_library(evdenoise_lab INTERFACE)
+target_link_libraries(evdenoise_lab INTERFACE evdenoise evdenoise_io_lab evdenoise_stages_lab evdenoise_pipeline_lab)
+add_library(evdenoise::lab ALIAS evdenoise_lab)
 
 if(NOT EVD_BUILD_FUZZERS)
   add_subdirectory(app)

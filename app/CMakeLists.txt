@@ -1,7 +1,7 @@
 # app/: the command-line programs: evdenoise, and the trainer evdenoise-train (with libtorch), a
 # program of its own so that evdenoise starts without loading libtorch.
 add_library(evdenoise_app_common STATIC program.cpp progress.cpp sample_report.cpp)
-target_link_libraries(evdenoise_app_common PUBLIC evdenoise::evdenoise CLI11::CLI11)
+target_link_libraries(evdenoise_app_common PUBLIC evdenoise::lab CLI11::CLI11)
 
 add_executable(evdenoise_cli main.cpp trainer_launch.cpp commands.cpp reader_flags.cpp info_command.cpp convert_command.cpp
   generate_command.cpp model_command.cpp filter_command.cpp denoiser_flags.cpp bench_command.cpp inject_command.cpp render_command.cpp simulate_command.cpp label_command.cpp dataset_command.cpp eval_command.cpp eval_report.cpp)

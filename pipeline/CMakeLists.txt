@@ -1,5 +1,6 @@
-# pipeline/: the oneTBB flow graph that wires the stages, and the embedding API.
-add_library(evdenoise_pipeline STATIC denoiser.cpp evaluation.cpp latency_histogram.cpp)
+# pipeline/: the oneTBB flow graph that wires the stages, and the embedding API; and the lab's
+# evaluation harness.
+add_library(evdenoise_pipeline STATIC denoiser.cpp latency_histogram.cpp)
 target_include_directories(evdenoise_pipeline PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_include_directories(evdenoise_pipeline PRIVATE ${CONCURRENTQUEUE_INCLUDE_DIR})
 target_link_libraries(evdenoise_pipeline PUBLIC evdenoise_stages evdenoise_model TBB::tbb)
@@ -9,4 +10,12 @@ set_target_properties(evdenoise_pipeline PROPERTIES POSITION_INDEPENDENT_CODE ON
 # The check stays on everywhere else; TBB's templates are instantiated only in this target.
 if(EVD_SANITIZE MATCHES "undefined")
   target_compile_options(evdenoise_pipeline PRIVATE -fno-sanitize=vptr)
+endif()
+
+# The lab's part: every method decided and scored on labelled streams (evdenoise eval).
+add_library(evdenoise_pipeline_lab STATIC evaluation.cpp)
+target_link_libraries(evdenoise_pipeline_lab PUBLIC evdenoise_pipeline evdenoise_stages_lab)
+set_target_properties(evdenoise_pipeline_lab PROPERTIES POSITION_INDEPENDENT_CODE ON)
+if(EVD_SANITIZE MATCHES "undefined")
+  target_compile_options(evdenoise_pipeline_lab PRIVATE -fno-sanitize=vptr)
 endif()

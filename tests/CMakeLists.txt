@@ -35,19 +35,23 @@ add_executable(evdenoise_tests
   pipeline/latency_histogram_test.cpp
   pipeline/evaluation_test.cpp
   app/programs_test.cpp)
-target_link_libraries(evdenoise_tests PRIVATE evdenoise::evdenoise GTest::gtest_main ${HDF5_C_LIBRARIES} nlohmann_json::nlohmann_json)
+target_link_libraries(evdenoise_tests PRIVATE evdenoise::lab GTest::gtest_main ${HDF5_C_LIBRARIES} nlohmann_json::nlohmann_json)
 target_include_directories(evdenoise_tests PRIVATE ${HDF5_INCLUDE_DIRS})
 target_compile_definitions(evdenoise_tests PRIVATE
   EVD_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
   EVD_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   EVD_CLI_PATH="$<TARGET_FILE:evdenoise_cli>")
+if(EVD_BUILD_EXAMPLES)
+  # What an embedding program links: the example that denoises a file, built against evdenoise::evdenoise.
+  target_compile_definitions(evdenoise_tests PRIVATE EVD_EMBEDDING_EXAMPLE_PATH="$<TARGET_FILE:denoise_file>")
+endif()
 gtest_discover_tests(evdenoise_tests DISCOVERY_TIMEOUT 60 PROPERTIES SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
 
 # The libtorch twin of the model and the trainer: a program of its own, so that the main suite's
 # many short test processes do not each load libtorch.
 if(Torch_FOUND)
   add_executable(evdenoise_torch_tests support.cpp model/torch_parity_test.cpp)
-  target_link_libraries(evdenoise_torch_tests PRIVATE evdenoise::evdenoise evdenoise_training GTest::gtest_main nlohmann_json::nlohmann_json)
+  target_link_libraries(evdenoise_torch_tests PRIVATE evdenoise::lab evdenoise_training GTest::gtest_main nlohmann_json::nlohmann_json)
   target_compile_definitions(evdenoise_torch_tests PRIVATE
     EVD_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
     EVD_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

@@ -1,5 +1,6 @@
-// The command-line program's own promises: it starts without libtorch (the trainer is a program of
-// its own), and `evdenoise train` says plainly when that program is not beside it.
+// The programs' promises: evdenoise starts without libtorch (the trainer is a program of its own),
+// `evdenoise train` says plainly when that program is not beside it, and a program that embeds
+// the library links none of the lab's heavy libraries.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -30,6 +31,17 @@ TEST(Programs, EvdenoiseLinksNoLibtorch) {
   EXPECT_EQ(libraries.find("libtorch"), std::string::npos) << libraries;
   EXPECT_EQ(libraries.find("libc10"), std::string::npos) << libraries;
 }
+
+#ifdef EVD_EMBEDDING_EXAMPLE_PATH
+// evdenoise::evdenoise is the library a program embeds: the lab's libraries stay out of it.
+TEST(Programs, AnEmbeddingProgramLinksNoOpenCvCairoOrLibtorch) {
+  int status = -1;
+  const std::string libraries = output_of("ldd '" EVD_EMBEDDING_EXAMPLE_PATH "' 2>&1", &status);
+  ASSERT_EQ(status, 0) << libraries;
+  EXPECT_NE(libraries.find("libc.so"), std::string::npos) << libraries;
+  for (const char* lab : {"libopencv", "libcairo", "libtorch", "libc10"}) EXPECT_EQ(libraries.find(lab), std::string::npos) << lab << " in\n" << libraries;
+}
+#endif
 
 TEST(Programs, TrainWithoutTheTrainerBesideItSaysWhatIsMissing) {
   ScratchDir dir;
