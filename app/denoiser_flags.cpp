@@ -2,6 +2,7 @@
 
 #include <filesystem>
 
+#include "model/gnn_transformer.hpp"
 #include "stages/filters/event_filter.hpp"
 
 namespace evd::app {

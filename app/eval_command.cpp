@@ -12,6 +12,7 @@
 #include <tbb/global_control.h>
 
 #include "app/commands.hpp"
+#include "model/gnn_transformer.hpp"
 #include "app/progress.hpp"
 #include "app/reader_flags.hpp"
 #include "app/eval_report.hpp"

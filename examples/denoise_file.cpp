@@ -8,7 +8,7 @@
 
 int main(int argc, char** argv) {
   if (argc != 4) return std::fprintf(stderr, "usage: %s MODEL IN OUT\n", argv[0]), 1;
-  auto model = std::make_shared<const evd::GnnTransformer>(evd::GnnTransformer::load(argv[1]));
+  auto model = evd::load_model(argv[1]);
   auto reader = evd::open_reader(argv[2]);
   auto writer = evd::open_writer(argv[3], {.geometry = reader->geometry()});
 

@@ -40,6 +40,13 @@ struct Geometry {
   friend bool operator==(const Geometry&, const Geometry&) = default;
 };
 
+// What a denoiser decided about one event.
+struct Decision {
+  float score = 0.f;      // p(real) for the model; a filter's support in [0, 1]
+  std::uint8_t keep = 0;  // 1: real activity, kept
+  std::uint8_t valid = 1; // 0: outside the geometry, never scored (keep = 0)
+};
+
 // Parses "WxH" (e.g. "346x260"); throws std::invalid_argument on anything else.
 Geometry parse_geometry(const std::string& text);
 

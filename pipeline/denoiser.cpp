@@ -20,13 +20,19 @@
 #include <stop_token>
 #include <thread>
 
+#include "model/gnn_transformer.hpp"
 #include "stages/adaptive_threshold.hpp"
+#include "stages/work_chunk.hpp"
 #include "stages/filters/event_filter.hpp"
 #include "stages/shard_stage.hpp"
 #include "stages/recycling_pool.hpp"
 #include "stages/stream_measures.hpp"
 
 namespace evd {
+
+std::shared_ptr<const GnnTransformer> load_model(const std::string& path) {
+  return std::make_shared<const GnnTransformer>(GnnTransformer::load(path));
+}
 
 namespace flow = tbb::flow;
 

@@ -28,13 +28,17 @@
 #include <string>
 #include <vector>
 
-#include "model/gnn_transformer.hpp"
+#include "io/event.hpp"
 #include "pipeline/latency_histogram.hpp"
-#include "stages/work_chunk.hpp"
 
 namespace evd {
 
 class EventFilter;
+class GnnTransformer;  // model/gnn_transformer.hpp, for those who build or inspect models
+
+// Loads a model file (.safetensors, as `evdenoise train` writes it) for Denoiser; throws
+// ModelError (model/safetensors.hpp) naming the file and what is wrong with it.
+std::shared_ptr<const GnnTransformer> load_model(const std::string& path);
 
 enum class Mode { batch, sequential };
 

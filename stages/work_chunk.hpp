@@ -13,12 +13,6 @@
 
 namespace evd {
 
-struct Decision {
-  float score = 0.f;      // p(real) for the model; a filter's support in [0, 1]
-  std::uint8_t keep = 0;  // 1: real activity, kept
-  std::uint8_t valid = 1; // 0: outside the geometry, never scored (keep = 0)
-};
-
 struct WorkChunk {
   std::uint64_t seq = 0;          // chunk number, consecutive from 0
   std::uint64_t first_event = 0;  // stream position of events[0]

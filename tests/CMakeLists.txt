@@ -33,6 +33,7 @@ add_executable(evdenoise_tests
   stages/filters_test.cpp
   pipeline/denoiser_test.cpp
   pipeline/latency_histogram_test.cpp
+  pipeline/embedding_api_test.cpp
   pipeline/evaluation_test.cpp
   app/programs_test.cpp)
 target_link_libraries(evdenoise_tests PRIVATE evdenoise::lab GTest::gtest_main ${HDF5_C_LIBRARIES} nlohmann_json::nlohmann_json)
