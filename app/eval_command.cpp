@@ -12,10 +12,10 @@
 #include <tbb/global_control.h>
 
 #include "app/commands.hpp"
-#include "model/gnn_transformer.hpp"
 #include "app/progress.hpp"
 #include "app/reader_flags.hpp"
 #include "app/eval_report.hpp"
+#include "model/gnn_transformer.hpp"
 #include "io/graph_dataset.hpp"
 #include "io/picture.hpp"
 #include "io/reader.hpp"

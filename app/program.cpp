@@ -9,7 +9,7 @@
 namespace evd::app {
 
 int run_program(CLI::App& app, int argc, char** argv, const std::function<int()>& run) {
-  auto logger = spdlog::stderr_color_mt(app.get_name().empty() ? "evdenoise" : app.get_name());
+  auto logger = spdlog::stderr_color_mt(app.get_name());
   spdlog::set_default_logger(logger);
   spdlog::set_pattern("[%l] %v");
   bool verbose = false;

@@ -8,7 +8,7 @@
 
 namespace evd::app {
 
-// Parses argv into `app`, whose commands are already registered, then calls `run` (which runs
+// Parses argv into `app` (named: its name is the logger's), whose commands are already registered, then calls `run` (which runs
 // the chosen command) and returns the exit code.
 int run_program(CLI::App& app, int argc, char** argv, const std::function<int()>& run);
 

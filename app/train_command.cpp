@@ -31,8 +31,7 @@ std::string source_commit() {
 
 }  // namespace
 
-Runner add_train_options(CLI::App& cmd_app) {
-  CLI::App* cmd = &cmd_app;
+Runner add_train_options(CLI::App& cmd) {
   struct Args {
     std::string data, out;
     TrainConfig config;
@@ -40,26 +39,26 @@ Runner add_train_options(CLI::App& cmd_app) {
     int stream_hidden = 16;
   };
   auto a = std::make_shared<Args>();
-  cmd->add_option("--data", a->data, "graph samples from `evdenoise dataset build`")->required();
-  cmd->add_option("--out", a->out, "the model file to write (.safetensors)")->required();
-  cmd->add_option("--quantities", a->config.spec.quantities, "EventConv quantities: 3, 4, 6 or 7")->check(CLI::IsMember({3, 4, 6, 7}))->capture_default_str();
-  cmd->add_option("--layers", a->config.spec.layers, "encoder = decoder layers: 0 (Case I) .. 3 (Case IV)")->check(CLI::Range(0, 3))->capture_default_str();
-  cmd->add_flag("--polarity", a->config.spec.polarity, "one more quantity: whether a node has the event's polarity (beyond the paper)");
-  cmd->add_option("--width", a->config.spec.embedding, "features of the graph signature and the transformer: 16 or 32 (0: k, the paper's; beyond the paper)")
+  cmd.add_option("--data", a->data, "graph samples from `evdenoise dataset build`")->required();
+  cmd.add_option("--out", a->out, "the model file to write (.safetensors)")->required();
+  cmd.add_option("--quantities", a->config.spec.quantities, "EventConv quantities: 3, 4, 6 or 7")->check(CLI::IsMember({3, 4, 6, 7}))->capture_default_str();
+  cmd.add_option("--layers", a->config.spec.layers, "encoder = decoder layers: 0 (Case I) .. 3 (Case IV)")->check(CLI::Range(0, 3))->capture_default_str();
+  cmd.add_flag("--polarity", a->config.spec.polarity, "one more quantity: whether a node has the event's polarity (beyond the paper)");
+  cmd.add_option("--width", a->config.spec.embedding, "features of the graph signature and the transformer: 16 or 32 (0: k, the paper's; beyond the paper)")
       ->check(CLI::IsMember({0, 16, 32}))
       ->capture_default_str();
-  cmd->add_flag("--stream-inputs", a->stream_inputs,
+  cmd.add_flag("--stream-inputs", a->stream_inputs,
                 "also the stream context as inputs: noise and event rate, support counts, pixel activity, as the samples carry them (beyond the paper)");
-  cmd->add_option("--stream-hidden", a->stream_hidden, "units of the two layers the stream inputs pass")->check(CLI::Range(1, 64))->capture_default_str();
-  cmd->add_flag("--adaptive", a->adaptive, "the model file decides at an adaptive operating point (default settings; beyond the paper)");
-  cmd->add_flag("--weigh-tags", a->config.weigh_tags, "every scene tag (light level, noise rate) weighs the same in the loss, however many samples carry it");
-  cmd->add_option("--epochs", a->config.epochs, "at most this many passes over the train split")->check(CLI::Range(1, 100000))->capture_default_str();
-  cmd->add_option("--batch", a->config.batch, "samples per step")->check(CLI::Range(1, 1 << 20))->capture_default_str();
-  cmd->add_option("--lr", a->config.learning_rate, "Adam's learning rate")->check(CLI::Range(1e-7, 1.0))->capture_default_str();
-  cmd->add_option("--seed", a->config.seed, "initial weights, validation hold-out, shuffling and dropout")->capture_default_str();
-  cmd->add_option("--patience", a->config.patience, "stop after this many epochs without a better validation loss")->check(CLI::Range(1, 100000))->capture_default_str();
-  cmd->add_option("--dropout", a->config.dropout, "transformer dropout while training")->check(CLI::Range(0.0, 0.9))->capture_default_str();
-  cmd->add_option("--threads", a->config.threads, "libtorch threads (the result depends on it)")->check(CLI::Range(1, 256))->capture_default_str();
+  cmd.add_option("--stream-hidden", a->stream_hidden, "units of the two layers the stream inputs pass")->check(CLI::Range(1, 64))->capture_default_str();
+  cmd.add_flag("--adaptive", a->adaptive, "the model file decides at an adaptive operating point (default settings; beyond the paper)");
+  cmd.add_flag("--weigh-tags", a->config.weigh_tags, "every scene tag (light level, noise rate) weighs the same in the loss, however many samples carry it");
+  cmd.add_option("--epochs", a->config.epochs, "at most this many passes over the train split")->check(CLI::Range(1, 100000))->capture_default_str();
+  cmd.add_option("--batch", a->config.batch, "samples per step")->check(CLI::Range(1, 1 << 20))->capture_default_str();
+  cmd.add_option("--lr", a->config.learning_rate, "Adam's learning rate")->check(CLI::Range(1e-7, 1.0))->capture_default_str();
+  cmd.add_option("--seed", a->config.seed, "initial weights, validation hold-out, shuffling and dropout")->capture_default_str();
+  cmd.add_option("--patience", a->config.patience, "stop after this many epochs without a better validation loss")->check(CLI::Range(1, 100000))->capture_default_str();
+  cmd.add_option("--dropout", a->config.dropout, "transformer dropout while training")->check(CLI::Range(0.0, 0.9))->capture_default_str();
+  cmd.add_option("--threads", a->config.threads, "libtorch threads (the result depends on it)")->check(CLI::Range(1, 256))->capture_default_str();
   return [a]() {
     const GraphSamples samples = read_graph_samples(a->data);
     if (a->stream_inputs) {

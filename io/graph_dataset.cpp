@@ -9,43 +9,31 @@
 #include <stdexcept>
 #include <utility>
 
+#include "io/detail/hdf5_handle.hpp"
 #include "io/error.hpp"
 
 namespace evd {
 namespace {
 
-class Id {
- public:
-  Id(hid_t id, herr_t (*close)(hid_t)) : id_(id), close_(close) {}
-  Id(const Id&) = delete;
-  Id& operator=(const Id&) = delete;
-  ~Id() {
-    if (id_ >= 0) close_(id_);
-  }
-  hid_t get() const { return id_; }
-  bool ok() const { return id_ >= 0; }
-
- private:
-  hid_t id_;
-  herr_t (*close_)(hid_t);
-};
+using detail::Handle;
+using detail::silence_hdf5_errors;
 
 template <class T>
 void write_array(const std::string& path, hid_t group, const char* name, hid_t type, const std::vector<T>& data, hsize_t rows, hsize_t cols) {
   const hsize_t dims[2] = {rows, cols};
-  Id space(H5Screate_simple(cols ? 2 : 1, dims, nullptr), H5Sclose);
-  Id plist(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
+  Handle space(H5Screate_simple(cols ? 2 : 1, dims, nullptr), H5Sclose);
+  Handle plist(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
   H5Pset_obj_track_times(plist.get(), false);  // no wall-clock stamps: the same samples, the same bytes
-  Id set(H5Dcreate2(group, name, type, space.get(), H5P_DEFAULT, plist.get(), H5P_DEFAULT), H5Dclose);
-  if (!set.ok() || (rows > 0 && H5Dwrite(set.get(), type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()) < 0))
+  Handle set(H5Dcreate2(group, name, type, space.get(), H5P_DEFAULT, plist.get(), H5P_DEFAULT), H5Dclose);
+  if (!set.valid() || (rows > 0 && H5Dwrite(set.get(), type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()) < 0))
     throw FormatError(path, 0, std::string("cannot write /samples/") + name);
 }
 
 template <class T>
 std::vector<T> read_array(const std::string& path, hid_t group, const char* name, hid_t type, hsize_t rows, hsize_t cols) {
-  Id set(H5Dopen2(group, name, H5P_DEFAULT), H5Dclose);
-  if (!set.ok()) throw FormatError(path, 0, std::string("no dataset /samples/") + name);
-  Id space(H5Dget_space(set.get()), H5Sclose);
+  Handle set(H5Dopen2(group, name, H5P_DEFAULT), H5Dclose);
+  if (!set.valid()) throw FormatError(path, 0, std::string("no dataset /samples/") + name);
+  Handle space(H5Dget_space(set.get()), H5Sclose);
   hsize_t dims[2] = {0, 0};
   const int rank = H5Sget_simple_extent_dims(space.get(), dims, nullptr);
   if (rank != (cols ? 2 : 1) || dims[0] != rows || (cols && dims[1] != cols))
@@ -57,15 +45,15 @@ std::vector<T> read_array(const std::string& path, hid_t group, const char* name
 }
 
 void write_int_attribute(hid_t group, const char* name, std::int64_t v) {
-  Id space(H5Screate(H5S_SCALAR), H5Sclose);
-  Id a(H5Acreate2(group, name, H5T_STD_I64LE, space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+  Handle space(H5Screate(H5S_SCALAR), H5Sclose);
+  Handle a(H5Acreate2(group, name, H5T_STD_I64LE, space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
   H5Awrite(a.get(), H5T_NATIVE_INT64, &v);
 }
 
 std::int64_t read_int_attribute(const std::string& path, hid_t group, const char* name) {
-  Id a(H5Aopen(group, name, H5P_DEFAULT), H5Aclose);
+  Handle a(H5Aopen(group, name, H5P_DEFAULT), H5Aclose);
   std::int64_t v = 0;
-  if (!a.ok() || H5Aread(a.get(), H5T_NATIVE_INT64, &v) < 0) throw FormatError(path, 0, std::string("no attribute /samples ") + name);
+  if (!a.valid() || H5Aread(a.get(), H5T_NATIVE_INT64, &v) < 0) throw FormatError(path, 0, std::string("no attribute /samples ") + name);
   return v;
 }
 
@@ -112,12 +100,12 @@ void write_graph_samples(const std::string& path, const GraphSamples& s) {
       (!s.noise_rate.empty() && s.noise_rate.size() != n) || s.support_counts.size() != n * s.support_windows_us.size() ||
       (!s.event_rate.empty() && s.event_rate.size() != n) || (!s.activity.empty() && s.activity.size() != 2 * n))
     throw FormatError(path, 0, "graph samples of inconsistent sizes");
-  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);  // the FormatError says what failed; no HDF5 stack dump on stderr
-  Id file(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
-  if (!file.ok()) throw FormatError(path, 0, "cannot create the HDF5 file");
-  Id group_plist(H5Pcreate(H5P_GROUP_CREATE), H5Pclose);
+  silence_hdf5_errors();
+  Handle file(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
+  if (!file.valid()) throw FormatError(path, 0, "cannot create the HDF5 file");
+  Handle group_plist(H5Pcreate(H5P_GROUP_CREATE), H5Pclose);
   H5Pset_obj_track_times(group_plist.get(), false);
-  Id group(H5Gcreate2(file.get(), "samples", H5P_DEFAULT, group_plist.get(), H5P_DEFAULT), H5Gclose);
+  Handle group(H5Gcreate2(file.get(), "samples", H5P_DEFAULT, group_plist.get(), H5P_DEFAULT), H5Gclose);
   write_array(path, group.get(), "x", H5T_NATIVE_FLOAT, s.x, n, k);
   write_array(path, group.get(), "y", H5T_NATIVE_FLOAT, s.y, n, k);
   write_array(path, group.get(), "t", H5T_NATIVE_FLOAT, s.t, n, k);
@@ -150,27 +138,27 @@ void write_graph_samples(const std::string& path, const GraphSamples& s) {
   nlohmann::json scenes = nlohmann::json::array();
   for (const auto& sc : s.scenes) scenes.push_back({{"path", sc.path}, {"tag", sc.tag}});
   const std::string text = scenes.dump();
-  Id type(H5Tcopy(H5T_C_S1), H5Tclose);
+  Handle type(H5Tcopy(H5T_C_S1), H5Tclose);
   H5Tset_size(type.get(), text.size() + 1);
-  Id space(H5Screate(H5S_SCALAR), H5Sclose);
-  Id a(H5Acreate2(group.get(), "scenes", type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
-  if (!a.ok() || H5Awrite(a.get(), type.get(), text.c_str()) < 0) throw FormatError(path, 0, "cannot write the scene list");
+  Handle space(H5Screate(H5S_SCALAR), H5Sclose);
+  Handle a(H5Acreate2(group.get(), "scenes", type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+  if (!a.valid() || H5Awrite(a.get(), type.get(), text.c_str()) < 0) throw FormatError(path, 0, "cannot write the scene list");
 }
 
 GraphSamples read_graph_samples(const std::string& path) {
-  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);  // the FormatError says what failed; no HDF5 stack dump on stderr
-  Id file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
-  if (!file.ok()) throw FormatError(path, 0, "not a readable HDF5 file");
-  Id group(H5Gopen2(file.get(), "samples", H5P_DEFAULT), H5Gclose);
-  if (!group.ok()) throw FormatError(path, 0, "no group /samples: not a graph-sample file");
+  silence_hdf5_errors();
+  Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+  if (!file.valid()) throw FormatError(path, 0, "not a readable HDF5 file");
+  Handle group(H5Gopen2(file.get(), "samples", H5P_DEFAULT), H5Gclose);
+  if (!group.valid()) throw FormatError(path, 0, "no group /samples: not a graph-sample file");
   GraphSamples s;
   s.L = static_cast<int>(read_int_attribute(path, group.get(), "L"));
   s.T_us = read_int_attribute(path, group.get(), "T_us");
   s.N_max = static_cast<int>(read_int_attribute(path, group.get(), "N_max"));
   if (s.N_max < 1 || s.N_max > 64) throw FormatError(path, 0, "attribute N_max out of 1..64");
-  Id set(H5Dopen2(group.get(), "nodes", H5P_DEFAULT), H5Dclose);
-  if (!set.ok()) throw FormatError(path, 0, "no dataset /samples/nodes");
-  Id space(H5Dget_space(set.get()), H5Sclose);
+  Handle set(H5Dopen2(group.get(), "nodes", H5P_DEFAULT), H5Dclose);
+  if (!set.valid()) throw FormatError(path, 0, "no dataset /samples/nodes");
+  Handle space(H5Dget_space(set.get()), H5Sclose);
   hsize_t n = 0;
   H5Sget_simple_extent_dims(space.get(), &n, nullptr);
   const auto k = static_cast<hsize_t>(s.N_max);
@@ -189,8 +177,8 @@ GraphSamples read_graph_samples(const std::string& path) {
     s.noise_window_us = read_int_attribute(path, group.get(), "noise_window_us");
   }
   if (H5Lexists(group.get(), "support_windows_us", H5P_DEFAULT) > 0) {
-    Id windows(H5Dopen2(group.get(), "support_windows_us", H5P_DEFAULT), H5Dclose);
-    Id windows_space(H5Dget_space(windows.get()), H5Sclose);
+    Handle windows(H5Dopen2(group.get(), "support_windows_us", H5P_DEFAULT), H5Dclose);
+    Handle windows_space(H5Dget_space(windows.get()), H5Sclose);
     hsize_t d = 0;
     if (H5Sget_simple_extent_ndims(windows_space.get()) != 1 || H5Sget_simple_extent_dims(windows_space.get(), &d, nullptr) < 0 || d == 0 || d > 16)
       throw FormatError(path, 0, "/samples/support_windows_us is not a list of 1 to 16 windows");
@@ -206,9 +194,9 @@ GraphSamples read_graph_samples(const std::string& path) {
     if (H5Aexists(group.get(), "activity_floor_us") > 0) s.activity_floor_us = read_int_attribute(path, group.get(), "activity_floor_us");
     if (s.activity_floor_us < 0) throw FormatError(path, 0, "attribute activity_floor_us must not be negative");
   }
-  Id a(H5Aopen(group.get(), "scenes", H5P_DEFAULT), H5Aclose);
-  if (!a.ok()) throw FormatError(path, 0, "no attribute /samples scenes");
-  Id type(H5Aget_type(a.get()), H5Tclose);
+  Handle a(H5Aopen(group.get(), "scenes", H5P_DEFAULT), H5Aclose);
+  if (!a.valid()) throw FormatError(path, 0, "no attribute /samples scenes");
+  Handle type(H5Aget_type(a.get()), H5Tclose);
   std::string text(H5Tget_size(type.get()), '\0');
   if (H5Aread(a.get(), type.get(), text.data()) < 0) throw FormatError(path, 0, "cannot read the scene list");
   text.resize(text.find('\0') == std::string::npos ? text.size() : text.find('\0'));

@@ -85,8 +85,7 @@ void write_bytes(const std::string& path, const std::string& bytes) {
   out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
 }
 
-int run_cli(const std::string& args, std::string* output) {
-  const std::string command = std::string(EVD_CLI_PATH) + " " + args + " 2>/dev/null";
+int run_command(const std::string& command, std::string* output) {
   int status = 0;
   if (!output) {
     status = std::system((command + " > /dev/null").c_str());
@@ -100,6 +99,8 @@ int run_cli(const std::string& args, std::string* output) {
   }
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
+
+int run_cli(const std::string& args, std::string* output) { return run_command(std::string(EVD_CLI_PATH) + " " + args + " 2>/dev/null", output); }
 
 GraphSamples two_tag_samples() {
   GraphSamples s;

@@ -43,6 +43,9 @@ std::string write_events(const std::string& path, const EventChunk& events, cons
                          Aedat4Compression compression = Aedat4Compression::lz4);
 void write_bytes(const std::string& path, const std::string& bytes);
 
+// Runs a shell command; returns its exit status. With `output`, its standard output is captured
+// there (otherwise discarded).
+int run_command(const std::string& command, std::string* output = nullptr);
 // Runs the evdenoise program with `args`; returns its exit status. With `output`, its standard
 // output is captured there (standard error is discarded either way).
 int run_cli(const std::string& args, std::string* output = nullptr);

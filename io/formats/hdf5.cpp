@@ -8,36 +8,12 @@
 #include <optional>
 
 #include "io/detail/file_sink.hpp"
+#include "io/detail/hdf5_handle.hpp"
 #include "io/detail/formats.hpp"
 #include "io/detail/reader_base.hpp"
 
 namespace evd::detail {
 namespace {
-
-// Owns one HDF5 identifier and closes it with the matching call.
-class Handle {
- public:
-  using Closer = herr_t (*)(hid_t);
-  Handle() = default;
-  Handle(hid_t id, Closer closer) : id_(id), closer_(closer) {}
-  Handle(Handle&& o) noexcept : id_(std::exchange(o.id_, H5I_INVALID_HID)), closer_(o.closer_) {}
-  Handle& operator=(Handle&& o) noexcept {
-    std::swap(id_, o.id_);
-    std::swap(closer_, o.closer_);
-    return *this;
-  }
-  ~Handle() {
-    if (id_ >= 0 && closer_) closer_(id_);
-  }
-  hid_t get() const { return id_; }
-  bool valid() const { return id_ >= 0; }
-
- private:
-  hid_t id_ = H5I_INVALID_HID;
-  Closer closer_ = nullptr;
-};
-
-void silence_hdf5_errors() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
 
 bool link_exists(hid_t loc, const char* path) {
   // H5Lexists needs each parent to exist; check "events" before "events/x".

@@ -3,7 +3,7 @@
 // the library links none of the lab's heavy libraries.
 #include <gtest/gtest.h>
 
-#include <cstdio>
+#include <initializer_list>
 #include <filesystem>
 #include <string>
 
@@ -12,34 +12,20 @@
 namespace evd::test {
 namespace {
 
-std::string output_of(const std::string& command, int* status) {
-  std::string out;
-  std::FILE* pipe = popen(command.c_str(), "r");
-  if (!pipe) return out;
-  char buf[4096];
-  for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, pipe)) > 0;) out.append(buf, n);
-  const int raw = pclose(pipe);
-  *status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-  return out;
+// Fails the test if `program` links any of `libraries` (ldd lists them, recursively).
+void expect_links_none_of(const std::string& program, std::initializer_list<const char*> libraries) {
+  std::string linked;
+  ASSERT_EQ(run_command("ldd '" + program + "' 2>&1", &linked), 0) << linked;
+  EXPECT_NE(linked.find("libc.so"), std::string::npos) << linked;  // ldd did list them
+  for (const char* library : libraries) EXPECT_EQ(linked.find(library), std::string::npos) << library << " in\n" << linked;
 }
 
-TEST(Programs, EvdenoiseLinksNoLibtorch) {
-  int status = -1;
-  const std::string libraries = output_of("ldd '" EVD_CLI_PATH "' 2>&1", &status);
-  ASSERT_EQ(status, 0) << libraries;
-  EXPECT_NE(libraries.find("libc.so"), std::string::npos) << libraries;  // ldd did list them
-  EXPECT_EQ(libraries.find("libtorch"), std::string::npos) << libraries;
-  EXPECT_EQ(libraries.find("libc10"), std::string::npos) << libraries;
-}
+TEST(Programs, EvdenoiseLinksNoLibtorch) { expect_links_none_of(EVD_CLI_PATH, {"libtorch", "libc10"}); }
 
 #ifdef EVD_EMBEDDING_EXAMPLE_PATH
 // evdenoise::evdenoise is the library a program embeds: the lab's libraries stay out of it.
 TEST(Programs, AnEmbeddingProgramLinksNoOpenCvCairoOrLibtorch) {
-  int status = -1;
-  const std::string libraries = output_of("ldd '" EVD_EMBEDDING_EXAMPLE_PATH "' 2>&1", &status);
-  ASSERT_EQ(status, 0) << libraries;
-  EXPECT_NE(libraries.find("libc.so"), std::string::npos) << libraries;
-  for (const char* lab : {"libopencv", "libcairo", "libtorch", "libc10"}) EXPECT_EQ(libraries.find(lab), std::string::npos) << lab << " in\n" << libraries;
+  expect_links_none_of(EVD_EMBEDDING_EXAMPLE_PATH, {"libopencv", "libcairo", "libtorch", "libc10"});
 }
 #endif
 
@@ -49,9 +35,8 @@ TEST(Programs, TrainWithoutTheTrainerBesideItSaysWhatIsMissing) {
   std::error_code linked;
   std::filesystem::create_hard_link(EVD_CLI_PATH, alone, linked);
   if (linked) std::filesystem::copy_file(EVD_CLI_PATH, alone);
-  int status = -1;
-  const std::string said = output_of("'" + alone.string() + "' -v train --help 2>&1", &status);
-  EXPECT_EQ(status, 1);
+  std::string said;
+  EXPECT_EQ(run_command("'" + alone.string() + "' -v train --help 2>&1", &said), 1);
   EXPECT_NE(said.find((alone.parent_path() / "evdenoise-train").string() + " does not exist"), std::string::npos) << said;
   EXPECT_NE(said.find("libtorch"), std::string::npos) << said;
 }
