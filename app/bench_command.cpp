@@ -14,7 +14,7 @@
 #include "app/commands.hpp"
 #include "app/denoiser_flags.hpp"
 #include "app/reader_flags.hpp"
-#include "io/reader.hpp"
+#include <evdenoise/reader.hpp>
 
 namespace evd::app {
 namespace {

@@ -1,6 +1,6 @@
 #include "app/commands.hpp"
 
-#include "io/format.hpp"
+#include <evdenoise/format.hpp>
 
 namespace evd::app {
 

@@ -5,8 +5,8 @@
 #include "app/commands.hpp"
 #include "app/progress.hpp"
 #include "app/reader_flags.hpp"
-#include "io/reader.hpp"
-#include "io/writer.hpp"
+#include <evdenoise/reader.hpp>
+#include <evdenoise/writer.hpp>
 
 namespace evd::app {
 

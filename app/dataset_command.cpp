@@ -8,7 +8,7 @@
 #include "app/commands.hpp"
 #include "app/reader_flags.hpp"
 #include "io/graph_dataset.hpp"
-#include "io/reader.hpp"
+#include <evdenoise/reader.hpp>
 #include "stages/graph_sampling.hpp"
 
 namespace evd::app {

@@ -1,21 +1,17 @@
 #include "app/denoiser_flags.hpp"
 
-#include <filesystem>
-
 #include "model/gnn_transformer.hpp"
-#include "stages/filters/event_filter.hpp"
+#include <evdenoise/denoiser.hpp>
+#include <evdenoise/event_filter.hpp>
 
 namespace evd::app {
 
 std::string default_model_path() {
-  namespace fs = std::filesystem;
-  std::error_code error;
-  const fs::path exe = fs::read_symlink("/proc/self/exe", error);
-  const fs::path installed = error ? fs::path() : exe.parent_path().parent_path() / "share/evdenoise/models/default.safetensors";
-  const fs::path source = fs::path(EVD_SOURCE_DIR) / "data/models/default.safetensors";
-  for (const fs::path& p : {installed, source})
-    if (!p.empty() && fs::exists(p)) return p.string();
-  throw CLI::RequiredError("--model or --filter (the shipped model is in neither " + installed.string() + " nor " + source.string() + ")");
+  try {
+    return shipped_model_path();
+  } catch (const ModelError& e) {
+    throw CLI::RequiredError(std::string("--model or --filter (") + e.what() + ")");
+  }
 }
 
 void DenoiserFlags::add_to(CLI::App& c) {

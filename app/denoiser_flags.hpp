@@ -5,13 +5,12 @@
 #include <memory>
 #include <string>
 
-#include "pipeline/denoiser.hpp"
+#include <evdenoise/denoiser.hpp>
 
 namespace evd::app {
 
-// The shipped model: beside the installed program (../share/evdenoise/models/default.safetensors)
-// or in the source tree it was built from (data/models/default.safetensors). Throws
-// CLI::RequiredError naming both places when neither holds it.
+// The shipped model (shipped_model_path(): under the installed prefix, or in the source tree); a
+// command-line error naming every place looked at when it is in none.
 std::string default_model_path();
 
 struct DenoiserFlags {

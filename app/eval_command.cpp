@@ -18,9 +18,9 @@
 #include "model/gnn_transformer.hpp"
 #include "io/graph_dataset.hpp"
 #include "io/picture.hpp"
-#include "io/reader.hpp"
+#include <evdenoise/reader.hpp>
 #include "pipeline/evaluation.hpp"
-#include "stages/filters/event_filter.hpp"
+#include <evdenoise/event_filter.hpp>
 
 namespace evd::app {
 namespace {

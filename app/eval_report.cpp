@@ -6,7 +6,7 @@
 #include <fstream>
 
 #include "io/chart.hpp"
-#include "io/error.hpp"
+#include <evdenoise/error.hpp>
 
 namespace evd::app {
 namespace {

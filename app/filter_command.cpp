@@ -12,9 +12,9 @@
 #include "app/denoiser_flags.hpp"
 #include "app/progress.hpp"
 #include "app/reader_flags.hpp"
-#include "io/reader.hpp"
-#include "io/writer.hpp"
-#include "pipeline/denoiser.hpp"
+#include <evdenoise/reader.hpp>
+#include <evdenoise/writer.hpp>
+#include <evdenoise/denoiser.hpp>
 #include "stages/metrics.hpp"
 
 namespace evd::app {

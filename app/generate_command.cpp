@@ -2,8 +2,8 @@
 #include <cstdio>
 
 #include "app/commands.hpp"
-#include "io/summary.hpp"
-#include "io/writer.hpp"
+#include <evdenoise/summary.hpp>
+#include <evdenoise/writer.hpp>
 #include "stages/synthetic_scene.hpp"
 
 namespace evd::app {

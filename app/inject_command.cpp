@@ -8,8 +8,8 @@
 #include "app/commands.hpp"
 #include "app/progress.hpp"
 #include "app/reader_flags.hpp"
-#include "io/reader.hpp"
-#include "io/writer.hpp"
+#include <evdenoise/reader.hpp>
+#include <evdenoise/writer.hpp>
 #include "stages/noise_injection.hpp"
 
 namespace evd::app {

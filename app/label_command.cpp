@@ -9,8 +9,8 @@
 #include "app/progress.hpp"
 #include "app/reader_flags.hpp"
 #include "io/frame_source.hpp"
-#include "io/reader.hpp"
-#include "io/writer.hpp"
+#include <evdenoise/reader.hpp>
+#include <evdenoise/writer.hpp>
 #include "stages/kogtl.hpp"
 
 namespace evd::app {

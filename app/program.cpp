@@ -3,7 +3,7 @@
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
-#include "io/error.hpp"
+#include <evdenoise/error.hpp>
 #include "model/safetensors.hpp"
 
 namespace evd::app {

@@ -4,7 +4,7 @@
 #include <CLI/CLI.hpp>
 #include <string>
 
-#include "io/reader.hpp"
+#include <evdenoise/reader.hpp>
 
 namespace evd::app {
 

@@ -10,7 +10,7 @@
 #include "app/commands.hpp"
 #include "app/reader_flags.hpp"
 #include "io/picture.hpp"
-#include "io/reader.hpp"
+#include <evdenoise/reader.hpp>
 
 namespace evd::app {
 namespace {

@@ -7,9 +7,9 @@
 #include "app/commands.hpp"
 #include "app/progress.hpp"
 #include "io/picture.hpp"
-#include "io/reader.hpp"
-#include "io/summary.hpp"
-#include "io/writer.hpp"
+#include <evdenoise/reader.hpp>
+#include <evdenoise/summary.hpp>
+#include <evdenoise/writer.hpp>
 #include "stages/dvs_simulator.hpp"
 
 namespace evd::app {

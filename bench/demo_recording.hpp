@@ -5,7 +5,7 @@
 #include <filesystem>
 #include <vector>
 
-#include "io/reader.hpp"
+#include <evdenoise/reader.hpp>
 #include "stages/synthetic_scene.hpp"
 
 namespace evd::bench {

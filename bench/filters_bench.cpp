@@ -6,8 +6,8 @@
 
 #include "bench/demo_recording.hpp"
 #include "bench/shipped_model.hpp"
-#include "pipeline/denoiser.hpp"
-#include "stages/filters/event_filter.hpp"
+#include <evdenoise/denoiser.hpp>
+#include <evdenoise/event_filter.hpp>
 
 namespace {
 

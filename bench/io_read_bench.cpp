@@ -6,8 +6,8 @@
 #include <filesystem>
 #include <map>
 
-#include "io/reader.hpp"
-#include "io/writer.hpp"
+#include <evdenoise/reader.hpp>
+#include <evdenoise/writer.hpp>
 #include "stages/synthetic_scene.hpp"
 
 namespace {

@@ -2,8 +2,8 @@
 // Usage: count_events FILE [WxH]
 #include <cstdio>
 
-#include "io/reader.hpp"
-#include "io/summary.hpp"
+#include <evdenoise/reader.hpp>
+#include <evdenoise/summary.hpp>
 
 int main(int argc, char** argv) {
   if (argc < 2) return std::fprintf(stderr, "usage: %s FILE [WxH]\n", argv[0]), 1;

@@ -1,16 +1,18 @@
-// Denoises a recording with a model file and writes the kept events, through the embedding API.
-// Usage: denoise_file MODEL IN OUT
+// Denoises a recording and writes the kept events, through the embedding API.
+// Usage: denoise_file [MODEL] IN OUT   (no MODEL: the shipped one)
 #include <cstdio>
 
-#include "io/reader.hpp"
-#include "io/writer.hpp"
-#include "pipeline/denoiser.hpp"
+#include <evdenoise/reader.hpp>
+#include <evdenoise/writer.hpp>
+#include <evdenoise/denoiser.hpp>
 
 int main(int argc, char** argv) {
-  if (argc != 4) return std::fprintf(stderr, "usage: %s MODEL IN OUT\n", argv[0]), 1;
-  auto model = evd::load_model(argv[1]);
-  auto reader = evd::open_reader(argv[2]);
-  auto writer = evd::open_writer(argv[3], {.geometry = reader->geometry()});
+  if (argc != 3 && argc != 4) return std::fprintf(stderr, "usage: %s [MODEL] IN OUT\n", argv[0]), 1;
+  const char* in = argv[argc - 2];
+  const char* out = argv[argc - 1];
+  auto model = evd::load_model(argc == 4 ? argv[1] : evd::shipped_model_path());
+  auto reader = evd::open_reader(in);
+  auto writer = evd::open_writer(out, {.geometry = reader->geometry()});
 
   evd::Denoiser denoiser(model, {.geometry = reader->geometry(), .batch_size = 256, .threads = 2});
   denoiser.set_callback([&](std::span<const evd::Event> events, std::span<const evd::Decision> decisions) {

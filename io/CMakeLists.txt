@@ -24,7 +24,7 @@ add_library(evdenoise_io STATIC
   formats/prophesee.cpp formats/hdf5.cpp formats/mat.cpp)
 add_dependencies(evdenoise_io evdenoise_io_flatbuffers)
 target_include_directories(evdenoise_io
-  PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<INSTALL_INTERFACE:include/evdenoise>
+  PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   PRIVATE ${EVD_FBS_OUT} ${HDF5_INCLUDE_DIRS})
 target_link_libraries(evdenoise_io
   PUBLIC spdlog::spdlog

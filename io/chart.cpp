@@ -8,7 +8,7 @@
 #include <limits>
 #include <memory>
 
-#include "io/error.hpp"
+#include <evdenoise/error.hpp>
 
 namespace evd {
 

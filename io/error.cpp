@@ -1,4 +1,4 @@
-#include "io/error.hpp"
+#include <evdenoise/error.hpp>
 
 namespace evd {
 

@@ -1,4 +1,4 @@
-#include "io/event.hpp"
+#include <evdenoise/event.hpp>
 
 #include <charconv>
 #include <stdexcept>

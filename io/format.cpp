@@ -1,4 +1,4 @@
-#include "io/format.hpp"
+#include <evdenoise/format.hpp>
 
 #include <array>
 #include <cstdio>

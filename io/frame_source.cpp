@@ -4,7 +4,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "io/error.hpp"
+#include <evdenoise/error.hpp>
 #include "io/picture.hpp"
 
 namespace evd {

@@ -10,7 +10,7 @@
 #include <utility>
 
 #include "io/detail/hdf5_handle.hpp"
-#include "io/error.hpp"
+#include <evdenoise/error.hpp>
 
 namespace evd {
 namespace {

@@ -6,7 +6,7 @@
 #include <cstdio>
 #include <memory>
 
-#include "io/error.hpp"
+#include <evdenoise/error.hpp>
 
 namespace evd {
 

@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "io/aps_frames.hpp"
-#include "io/event.hpp"
+#include <evdenoise/event.hpp>
 
 namespace evd {
 

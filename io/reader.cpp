@@ -1,4 +1,4 @@
-#include "io/reader.hpp"
+#include <evdenoise/reader.hpp>
 
 #include <limits>
 

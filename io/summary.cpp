@@ -1,4 +1,4 @@
-#include "io/summary.hpp"
+#include <evdenoise/summary.hpp>
 
 #include <algorithm>
 

@@ -1,4 +1,4 @@
-#include "io/writer.hpp"
+#include <evdenoise/writer.hpp>
 
 #include "io/detail/formats.hpp"
 

@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include <evdenoise/model_error.hpp>
+
 namespace evd {
 
 struct Tensor {
@@ -19,12 +21,6 @@ struct Tensor {
 struct TensorFile {
   std::map<std::string, Tensor> tensors;
   std::map<std::string, std::string> metadata;  // "__metadata__", string values
-};
-
-// A model file that cannot be used; the message names the file and what is wrong with it.
-class ModelError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
 };
 
 // Throws ModelError on truncation, bad JSON, a dtype other than F32, byte ranges that overlap the

@@ -1,7 +1,9 @@
 # pipeline/: the oneTBB flow graph that wires the stages, and the embedding API; and the lab's
 # evaluation harness.
-add_library(evdenoise_pipeline STATIC denoiser.cpp latency_histogram.cpp)
-target_include_directories(evdenoise_pipeline PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
+add_library(evdenoise_pipeline STATIC denoiser.cpp shipped_model.cpp latency_histogram.cpp)
+# The shipped model is found under the installed prefix, or in this source tree.
+set_source_files_properties(shipped_model.cpp PROPERTIES COMPILE_DEFINITIONS EVD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_include_directories(evdenoise_pipeline PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_include_directories(evdenoise_pipeline PRIVATE ${CONCURRENTQUEUE_INCLUDE_DIR})
 target_link_libraries(evdenoise_pipeline PUBLIC evdenoise_stages evdenoise_model TBB::tbb)
 set_target_properties(evdenoise_pipeline PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -1,4 +1,4 @@
-#include "pipeline/denoiser.hpp"
+#include <evdenoise/denoiser.hpp>
 
 // GCC 12 reports a false -Wstringop-overflow inside the queue's inlined atomics (it assumes a
 // null producer that the token rules out).
@@ -23,7 +23,7 @@
 #include "model/gnn_transformer.hpp"
 #include "stages/adaptive_threshold.hpp"
 #include "stages/work_chunk.hpp"
-#include "stages/filters/event_filter.hpp"
+#include <evdenoise/event_filter.hpp>
 #include "stages/shard_stage.hpp"
 #include "stages/recycling_pool.hpp"
 #include "stages/stream_measures.hpp"

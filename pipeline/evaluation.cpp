@@ -4,7 +4,7 @@
 #include <chrono>
 #include <stdexcept>
 
-#include "stages/filters/event_filter.hpp"
+#include <evdenoise/event_filter.hpp>
 #include "stages/graph_sampling.hpp"
 
 namespace evd {

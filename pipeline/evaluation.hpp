@@ -17,8 +17,8 @@
 #include <string>
 #include <vector>
 
-#include "io/event.hpp"
-#include "pipeline/denoiser.hpp"
+#include <evdenoise/event.hpp>
+#include <evdenoise/denoiser.hpp>
 #include "stages/metrics.hpp"
 
 namespace evd {

@@ -1,4 +1,4 @@
-#include "pipeline/latency_histogram.hpp"
+#include <evdenoise/latency_histogram.hpp>
 
 #include <algorithm>
 #include <bit>

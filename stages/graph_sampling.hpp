@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "io/graph_dataset.hpp"
-#include "io/reader.hpp"
+#include <evdenoise/reader.hpp>
 #include "model/gnn_transformer.hpp"
 #include "stages/neighbourhood_index.hpp"
 

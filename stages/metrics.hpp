@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "io/event.hpp"
+#include <evdenoise/event.hpp>
 
 namespace evd {
 

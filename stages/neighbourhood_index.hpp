@@ -12,7 +12,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "io/event.hpp"
+#include <evdenoise/event.hpp>
 
 namespace evd {
 

@@ -17,7 +17,7 @@
 #include <random>
 #include <vector>
 
-#include "io/event.hpp"
+#include <evdenoise/event.hpp>
 
 namespace evd {
 

@@ -22,7 +22,7 @@
 #include <span>
 #include <vector>
 
-#include "io/event.hpp"
+#include <evdenoise/event.hpp>
 
 namespace evd {
 

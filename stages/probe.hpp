@@ -4,7 +4,7 @@
 
 #include <cstdint>
 
-#include "io/event.hpp"
+#include <evdenoise/event.hpp>
 
 namespace evd {
 

@@ -11,7 +11,7 @@
 #include <span>
 #include <vector>
 
-#include "io/event.hpp"
+#include <evdenoise/event.hpp>
 #include "model/noise_calibration.hpp"
 
 namespace evd {

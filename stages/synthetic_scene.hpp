@@ -8,7 +8,7 @@
 #include <cstdint>
 #include <random>
 
-#include "io/event.hpp"
+#include <evdenoise/event.hpp>
 
 namespace evd {
 

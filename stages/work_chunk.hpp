@@ -6,7 +6,7 @@
 #include <memory>
 #include <vector>
 
-#include "io/event.hpp"
+#include <evdenoise/event.hpp>
 #include "model/graph_batch.hpp"
 #include "stages/probe.hpp"
 #include "stages/event_measures.hpp"

@@ -41,7 +41,10 @@ target_include_directories(evdenoise_tests PRIVATE ${HDF5_INCLUDE_DIRS})
 target_compile_definitions(evdenoise_tests PRIVATE
   EVD_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
   EVD_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  EVD_CLI_PATH="$<TARGET_FILE:evdenoise_cli>")
+  EVD_CLI_PATH="$<TARGET_FILE:evdenoise_cli>"
+  EVD_BINARY_DIR="${PROJECT_BINARY_DIR}"
+  EVD_CXX_COMPILER="${CMAKE_CXX_COMPILER}"
+  EVD_SANITIZE="${EVD_SANITIZE}")
 if(EVD_BUILD_EXAMPLES)
   # What an embedding program links: the example that denoises a file, built against evdenoise::evdenoise.
   target_compile_definitions(evdenoise_tests PRIVATE EVD_EMBEDDING_EXAMPLE_PATH="$<TARGET_FILE:denoise_file>")

@@ -7,9 +7,9 @@
 #include <filesystem>
 #include <string>
 
-#include "io/event.hpp"
+#include <evdenoise/event.hpp>
 #include "io/graph_dataset.hpp"
-#include "io/writer.hpp"
+#include <evdenoise/writer.hpp>
 
 namespace evd::test {
 

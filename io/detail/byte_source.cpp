@@ -3,7 +3,7 @@
 #include <cerrno>
 #include <cstring>
 
-#include "io/error.hpp"
+#include <evdenoise/error.hpp>
 
 namespace evd::detail {
 

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "io/event.hpp"
+#include <evdenoise/event.hpp>
 
 namespace evd::detail {
 

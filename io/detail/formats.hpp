@@ -4,8 +4,8 @@
 #include <memory>
 #include <string>
 
-#include "io/reader.hpp"
-#include "io/writer.hpp"
+#include <evdenoise/reader.hpp>
+#include <evdenoise/writer.hpp>
 
 namespace evd::detail {
 

@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "io/detail/byte_source.hpp"
-#include "io/error.hpp"
+#include <evdenoise/error.hpp>
 
 namespace evd::detail {
 namespace {

@@ -6,7 +6,7 @@
 #include <limits>
 #include <string>
 
-#include "io/reader.hpp"
+#include <evdenoise/reader.hpp>
 
 namespace evd::detail {
 

@@ -1,4 +1,4 @@
-#include "stages/filters/event_filter.hpp"
+#include <evdenoise/event_filter.hpp>
 
 #include <algorithm>
 #include <cmath>

@@ -7,7 +7,7 @@
 
 #include <vector>
 
-#include "stages/filters/event_filter.hpp"
+#include <evdenoise/event_filter.hpp>
 
 namespace evd {
 

@@ -1,11 +1,16 @@
 // The programs' promises: evdenoise starts without libtorch (the trainer is a program of its own),
 // `evdenoise train` says plainly when that program is not beside it, and a program that embeds
-// the library links none of the lab's heavy libraries.
+// the library, in this build or as a project of its own against the installed package, links
+// none of the lab's heavy libraries.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <initializer_list>
 #include <filesystem>
 #include <string>
+
+#include <evdenoise/denoiser.hpp>
+#include <evdenoise/reader.hpp>
 
 #include "tests/support.hpp"
 
@@ -28,6 +33,54 @@ TEST(Programs, AnEmbeddingProgramLinksNoOpenCvCairoOrLibtorch) {
   expect_links_none_of(EVD_EMBEDDING_EXAMPLE_PATH, {"libopencv", "libcairo", "libtorch", "libc10"});
 }
 #endif
+
+// What a user does with the package: `cmake --install`, then a project of its own (examples/, on
+// its own) with find_package(evdenoise), against the shared and the static library; its program
+// denoises a recording with the shipped model exactly as the pipeline does here.
+TEST(Programs, AProjectOfItsOwnBuildsAgainstTheInstalledPackageAndDenoises) {
+  ScratchDir dir;
+  const std::string prefix = dir.file("prefix");
+  std::string log;
+  ASSERT_EQ(run_command("cmake --install '" EVD_BINARY_DIR "' --prefix '" + prefix + "' 2>&1", &log), 0) << log;
+  for (const char* installed : {"include/evdenoise/denoiser.hpp", "lib/cmake/evdenoise/evdenoiseConfig.cmake", "lib/pkgconfig/evdenoise.pc",
+                                "lib/libevdenoise.a", "share/evdenoise/models/default.safetensors", "bin/evdenoise"})
+    EXPECT_TRUE(std::filesystem::exists(prefix + "/" + installed)) << installed;
+
+  const Geometry g{64, 48};
+  const EventChunk stream = random_stream(g, 20000, 0, 3, false);
+  const std::string in = dir.file("in.aedat4");
+  write_events(in, stream, g);
+  Denoiser reference(load_model(EVD_SOURCE_DIR "/data/models/default.safetensors"), {.geometry = g});
+  std::vector<Decision> decisions;
+  reference.push(stream.events);
+  reference.flush();
+  reference.pull(decisions);
+  const auto kept = std::count_if(decisions.begin(), decisions.end(), [](const Decision& d) { return d.keep; });
+
+  const std::string sanitize = EVD_SANITIZE;
+  const std::string flags = sanitize.empty() ? "" : " -DCMAKE_CXX_FLAGS=-fsanitize=" + sanitize + " -DCMAKE_EXE_LINKER_FLAGS=-fsanitize=" + sanitize;
+  for (const bool link_static : {false, true}) {
+    SCOPED_TRACE(link_static ? "static" : "shared");
+    const std::string build = dir.file(link_static ? "build-static" : "build-shared");
+    ASSERT_EQ(run_command("cmake -S '" EVD_SOURCE_DIR "/examples' -B '" + build + "' -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_COMPILER='" EVD_CXX_COMPILER
+                              "' -DCMAKE_PREFIX_PATH='" + prefix + "' -DEVD_EXAMPLES_STATIC=" + (link_static ? "ON" : "OFF") + flags + " 2>&1", &log), 0) << log;
+    ASSERT_EQ(run_command("cmake --build '" + build + "' --target denoise_file 2>&1", &log), 0) << log;
+    const std::string out = dir.file(link_static ? "static.aedat4" : "shared.aedat4");
+    std::string said;
+    ASSERT_EQ(run_command("'" + build + "/denoise_file' '" + in + "' '" + out + "' 2>&1", &said), 0) << said;
+    EXPECT_EQ(said, "20000 events in, " + std::to_string(kept) + " kept\n");
+    std::size_t written = 0;
+    const auto reader = open_reader(out);
+    for (EventChunk chunk; reader->read(chunk);) written += chunk.events.size();
+    EXPECT_EQ(static_cast<std::ptrdiff_t>(written), kept);
+
+    std::string linked;
+    ASSERT_EQ(run_command("ldd '" + build + "/denoise_file' 2>&1", &linked), 0) << linked;
+    if (link_static) EXPECT_EQ(linked.find("libevdenoise"), std::string::npos) << linked;
+    else EXPECT_NE(linked.find(prefix + "/lib/libevdenoise.so"), std::string::npos) << linked;
+    expect_links_none_of(build + "/denoise_file", {"libopencv", "libcairo", "libtorch", "libc10"});
+  }
+}
 
 TEST(Programs, TrainWithoutTheTrainerBesideItSaysWhatIsMissing) {
   ScratchDir dir;

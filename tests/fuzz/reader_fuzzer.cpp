@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <string>
 
-#include "io/reader.hpp"
+#include <evdenoise/reader.hpp>
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   // The readers take paths; an in-memory file keeps the fuzzer off the disk.

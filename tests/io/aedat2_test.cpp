@@ -1,8 +1,8 @@
 // AEDAT 2.0 (formats.md §1): DAVIS and DVS128 addresses, the flips to top-left, bit 10, wraps.
 #include <gtest/gtest.h>
 
-#include "io/reader.hpp"
-#include "io/writer.hpp"
+#include <evdenoise/reader.hpp>
+#include <evdenoise/writer.hpp>
 #include "tests/support.hpp"
 
 namespace evd {

@@ -2,7 +2,7 @@
 // a non-zero overflow counter, and a TIMESTAMP_RESET.
 #include <gtest/gtest.h>
 
-#include "io/reader.hpp"
+#include <evdenoise/reader.hpp>
 #include "tests/support.hpp"
 
 namespace evd {

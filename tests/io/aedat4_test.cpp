@@ -3,8 +3,8 @@
 
 #include "io/aedat4_table.hpp"
 #include "io/aps_frames.hpp"
-#include "io/reader.hpp"
-#include "io/writer.hpp"
+#include <evdenoise/reader.hpp>
+#include <evdenoise/writer.hpp>
 #include "tests/support.hpp"
 
 namespace evd {

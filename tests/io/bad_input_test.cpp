@@ -2,8 +2,8 @@
 // whatever was decoded before it is still delivered (reader.hpp's promise).
 #include <gtest/gtest.h>
 
-#include "io/reader.hpp"
-#include "io/writer.hpp"
+#include <evdenoise/reader.hpp>
+#include <evdenoise/writer.hpp>
 #include "tests/support.hpp"
 
 namespace evd {

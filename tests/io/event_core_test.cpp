@@ -1,8 +1,8 @@
 // The event core (event.hpp): layout, geometry, chunks with labels beside the events.
 #include <gtest/gtest.h>
 
-#include "io/event.hpp"
-#include "io/summary.hpp"
+#include <evdenoise/event.hpp>
+#include <evdenoise/summary.hpp>
 
 namespace evd {
 namespace {

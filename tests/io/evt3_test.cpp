@@ -2,7 +2,7 @@
 // a real stream with its TIME_HIGH words removed.
 #include <gtest/gtest.h>
 
-#include "io/reader.hpp"
+#include <evdenoise/reader.hpp>
 #include "tests/support.hpp"
 
 namespace evd {

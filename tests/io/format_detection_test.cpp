@@ -1,7 +1,7 @@
 // Format recognition by content first, by extension second (format.hpp).
 #include <gtest/gtest.h>
 
-#include "io/format.hpp"
+#include <evdenoise/format.hpp>
 
 namespace evd {
 namespace {

@@ -4,7 +4,7 @@
 
 #include <filesystem>
 
-#include "io/reader.hpp"
+#include <evdenoise/reader.hpp>
 
 namespace evd {
 namespace {

@@ -2,8 +2,8 @@
 // and last timestamps its PROVENANCE.md (and formats.md "Test against") gives.
 #include <gtest/gtest.h>
 
-#include "io/reader.hpp"
-#include "io/summary.hpp"
+#include <evdenoise/reader.hpp>
+#include <evdenoise/summary.hpp>
 #include "tests/support.hpp"
 
 namespace evd {

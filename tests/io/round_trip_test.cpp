@@ -3,8 +3,8 @@
 // real recording.
 #include <gtest/gtest.h>
 
-#include "io/reader.hpp"
-#include "io/writer.hpp"
+#include <evdenoise/reader.hpp>
+#include <evdenoise/writer.hpp>
 #include "tests/support.hpp"
 
 namespace evd {

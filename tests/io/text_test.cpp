@@ -1,7 +1,7 @@
 // Text and CSV (formats.md §8): units, comments, labels, geometry lines, errors with line numbers.
 #include <gtest/gtest.h>
 
-#include "io/reader.hpp"
+#include <evdenoise/reader.hpp>
 #include "tests/support.hpp"
 
 namespace evd {

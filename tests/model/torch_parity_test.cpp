@@ -10,7 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "io/graph_dataset.hpp"
-#include "io/reader.hpp"
+#include <evdenoise/reader.hpp>
 #include "model/training/torch_model.hpp"
 #include "model/training/trainer.hpp"
 #include "stages/graph_sampling.hpp"

@@ -11,13 +11,13 @@
 #include <numeric>
 #include <set>
 
-#include "io/reader.hpp"
-#include "pipeline/denoiser.hpp"
+#include <evdenoise/reader.hpp>
+#include <evdenoise/denoiser.hpp>
 #include "stages/adaptive_threshold.hpp"
 #include "stages/graph_sampling.hpp"
 #include "stages/noise_rate.hpp"
 #include "stages/support_counts.hpp"
-#include "stages/filters/event_filter.hpp"
+#include <evdenoise/event_filter.hpp>
 #include "stages/graph_builder.hpp"
 #include "tests/stages/brute_force.hpp"
 #include "tests/support.hpp"

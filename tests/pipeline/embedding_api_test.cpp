@@ -1,16 +1,16 @@
 // What a program that embeds the denoiser sees: the public header alone, with no Eigen, oneTBB or
 // pipeline-internal types in it, and a model loaded without the model's own header.
-#include "pipeline/denoiser.hpp"
+#include <evdenoise/denoiser.hpp>
 
 #if defined(EIGEN_WORLD_VERSION) || defined(TBB_VERSION_MAJOR) || defined(__TBB_flow_graph_H)
-#error "pipeline/denoiser.hpp must not pull in Eigen or oneTBB"
+#error "<evdenoise/denoiser.hpp> must not pull in Eigen or oneTBB"
 #endif
 
 #include <gtest/gtest.h>
 
 #include <vector>
 
-#include "model/safetensors.hpp"
+#include <evdenoise/model_error.hpp>
 #include "tests/support.hpp"
 
 namespace evd {

@@ -9,10 +9,10 @@
 
 #include "io/graph_dataset.hpp"
 #include "io/picture.hpp"
-#include "io/writer.hpp"
+#include <evdenoise/writer.hpp>
 #include "model/gnn_transformer.hpp"
 #include "pipeline/evaluation.hpp"
-#include "stages/filters/event_filter.hpp"
+#include <evdenoise/event_filter.hpp>
 #include "stages/graph_sampling.hpp"
 #include "stages/noise_injection.hpp"
 #include "tests/support.hpp"

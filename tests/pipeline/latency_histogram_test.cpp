@@ -5,7 +5,7 @@
 #include <algorithm>
 #include <random>
 
-#include "pipeline/latency_histogram.hpp"
+#include <evdenoise/latency_histogram.hpp>
 
 namespace evd {
 namespace {

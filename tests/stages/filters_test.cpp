@@ -4,7 +4,7 @@
 // filter's learning, chains, and spec errors.
 #include <gtest/gtest.h>
 
-#include "stages/filters/event_filter.hpp"
+#include <evdenoise/event_filter.hpp>
 #include "stages/filters/own_pixel.hpp"
 
 namespace evd {

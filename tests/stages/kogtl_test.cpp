@@ -6,7 +6,7 @@
 #include <cstdlib>
 #include <random>
 
-#include "io/reader.hpp"
+#include <evdenoise/reader.hpp>
 #include "stages/dvs_simulator.hpp"
 #include "stages/kogtl.hpp"
 #include "tests/support.hpp"

@@ -10,7 +10,7 @@
 #include <cmath>
 #include <map>
 
-#include "io/reader.hpp"
+#include <evdenoise/reader.hpp>
 #include "stages/noise_injection.hpp"
 #include "tests/support.hpp"
 

@@ -19,9 +19,9 @@
 #include <string>
 #include <vector>
 
-#include "io/error.hpp"
-#include "io/event.hpp"
-#include "io/format.hpp"
+#include <evdenoise/error.hpp>
+#include <evdenoise/event.hpp>
+#include <evdenoise/format.hpp>
 
 namespace evd {
 

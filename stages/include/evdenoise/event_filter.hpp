@@ -1,4 +1,4 @@
-// The classical filters (baselines.md), behind one interface: events in stream order in, one
+// The classical filters (docs/filters.md), behind one interface: events in stream order in, one
 // Decision per event out (keep, and a support score in [0, 1]); state carries over between calls.
 //
 // Time tests are strict, as jAER, dv-processing and libcaer have them: a past event supports
@@ -14,8 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "io/event.hpp"
-#include "stages/work_chunk.hpp"
+#include <evdenoise/event.hpp>
 
 namespace evd {
 

@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <limits>
 
-#include "io/event.hpp"
+#include <evdenoise/event.hpp>
 
 namespace evd {
 

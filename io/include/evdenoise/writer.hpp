@@ -8,9 +8,9 @@
 #include <memory>
 #include <string>
 
-#include "io/error.hpp"
-#include "io/event.hpp"
-#include "io/format.hpp"
+#include <evdenoise/error.hpp>
+#include <evdenoise/event.hpp>
+#include <evdenoise/format.hpp>
 
 namespace evd {
 

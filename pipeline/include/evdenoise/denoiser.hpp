@@ -28,8 +28,9 @@
 #include <string>
 #include <vector>
 
-#include "io/event.hpp"
-#include "pipeline/latency_histogram.hpp"
+#include <evdenoise/event.hpp>
+#include <evdenoise/model_error.hpp>
+#include <evdenoise/latency_histogram.hpp>
 
 namespace evd {
 
@@ -37,8 +38,12 @@ class EventFilter;
 class GnnTransformer;  // model/gnn_transformer.hpp, for those who build or inspect models
 
 // Loads a model file (.safetensors, as `evdenoise train` writes it) for Denoiser; throws
-// ModelError (model/safetensors.hpp) naming the file and what is wrong with it.
+// ModelError (<evdenoise/model_error.hpp>) naming the file and what is wrong with it.
 std::shared_ptr<const GnnTransformer> load_model(const std::string& path);
+// The shipped model's file: share/evdenoise/models/default.safetensors under the prefix this
+// library was installed to (found from the binary that holds it), else data/models/ of the source
+// tree it was built from. Throws ModelError naming every place it looked.
+std::string shipped_model_path();
 
 enum class Mode { batch, sequential };
 
@@ -68,7 +73,7 @@ class Denoiser {
   using Callback = std::function<void(std::span<const Event>, std::span<const Decision>)>;
 
   Denoiser(std::shared_ptr<const GnnTransformer> model, DenoiserConfig config);
-  // A classical filter instead of the model (stages/filters/event_filter.hpp): the same API,
+  // A classical filter instead of the model (<evdenoise/event_filter.hpp>): the same API,
   // modes and ordering; the filter runs as one serial node (its state is one per-pixel history).
   Denoiser(std::unique_ptr<EventFilter> filter, DenoiserConfig config);
   ~Denoiser();
