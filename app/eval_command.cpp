@@ -28,22 +28,12 @@ namespace {
 // The paper's Table II filters first (Yang, Khodamoradi, Liu by 2 and by 4, NNb), then the rest.
 const std::vector<std::string> kAllFilters = {"yang", "khodamoradi", "liu:s=1", "liu:s=2", "nnb", "baf", "stcf", "refractory", "hotpixel"};
 
-// "a,b:k=1,dt=5,c+d": methods split at commas, except that a token with '=' belongs to the
-// method before it; '+' chains filters within a method (make_filter's comma).
+// "a,b:k=1,dt=5,c+d": the methods are split as a filter chain is (split_filter_chain); '+' chains
+// filters within a method (make_filter's comma).
 std::vector<std::string> split_methods(const std::string& list) {
   if (list == "all") return kAllFilters;
   if (list == "none" || list.empty()) return {};
-  std::vector<std::string> methods;
-  std::size_t start = 0;
-  while (start <= list.size()) {
-    const std::size_t comma = list.find(',', start);
-    const std::string token = list.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
-    start = comma == std::string::npos ? list.size() + 1 : comma + 1;
-    if (token.find('=') != std::string::npos && token.find(':') == std::string::npos && !methods.empty())
-      methods.back() += "," + token;
-    else
-      methods.push_back(token);
-  }
+  std::vector<std::string> methods = split_filter_chain(list);
   for (std::string& m : methods)
     for (std::size_t i = 0; i + 1 < m.size(); ++i)
       if (m[i] == '+' && std::isalpha(static_cast<unsigned char>(m[i + 1]))) m[i] = ',';

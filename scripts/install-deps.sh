@@ -16,6 +16,8 @@ packages=(
   libopencv-imgproc-dev libnanoflann-dev  # KoGTL: Canny edges, k-d tree for ICP
   libcairo2-dev fonts-dejavu-core  # charts (ROC, SR/NR over time) drawn as PNG
   libtorch-dev                     # the trainer and its parity test (optional for everything else)
+  pybind11-dev python3-dev python3-numpy python3-pytest  # the Python module and its tests
+  python3-dask python3-distributed  # examples/dask_denoise.py and its test
 )
 
 missing=()

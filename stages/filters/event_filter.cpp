@@ -13,6 +13,25 @@
 
 namespace evd {
 
+// The one place that splits a spec's text: commas separate filters, except that a token with '='
+// and no ':' is one more parameter of the filter before it ("nnb,dt=5" is "nnb:dt=5").
+std::vector<std::string> split_filter_chain(const std::string& text) {
+  std::vector<std::string> parts;
+  for (std::size_t start = 0; start <= text.size();) {
+    const std::size_t comma = text.find(',', start);
+    const std::string token = text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    start = comma == std::string::npos ? text.size() + 1 : comma + 1;
+    if (token.empty()) throw std::invalid_argument("filter spec '" + text + "': an empty part");
+    if (token.find('=') != std::string::npos && token.find(':') == std::string::npos) {
+      if (parts.empty()) throw std::invalid_argument("filter spec '" + text + "': a parameter before any filter name");
+      parts.back() += (parts.back().find(':') == std::string::npos ? ":" : ",") + token;
+    } else {
+      parts.push_back(token);
+    }
+  }
+  return parts;
+}
+
 namespace {
 
 // Filters in a row: each sees only the events the ones before it kept; an event is kept when
@@ -57,31 +76,26 @@ struct Spec {
 
 std::vector<Spec> parse(const std::string& text) {
   std::vector<Spec> specs;
-  std::size_t start = 0;
-  while (start <= text.size()) {
-    const std::size_t comma = text.find(',', start);
-    std::string token = text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
-    start = comma == std::string::npos ? text.size() + 1 : comma + 1;
-    if (token.empty()) throw std::invalid_argument("filter spec '" + text + "': an empty part");
-    const auto colon = token.find(':');
-    std::string kv = token;
-    if (token.find('=') == std::string::npos || colon != std::string::npos) {
-      specs.push_back({token.substr(0, colon), {}});
-      if (colon == std::string::npos) continue;
-      kv = token.substr(colon + 1);
-    } else if (specs.empty()) {
-      throw std::invalid_argument("filter spec '" + text + "': a parameter before any filter name");
-    }
-    const auto eq = kv.find('=');
-    if (eq == std::string::npos) throw std::invalid_argument("filter spec '" + text + "': '" + kv + "' is not key=value");
-    const std::string key = kv.substr(0, eq), value = kv.substr(eq + 1);
-    try {
-      std::size_t used = 0;
-      const double v = std::stod(value, &used);
-      if (used != value.size() || !std::isfinite(v)) throw std::invalid_argument("");
-      specs.back().params[key] = v;
-    } catch (const std::exception&) {
-      throw std::invalid_argument("filter " + specs.back().name + ": " + key + " = '" + value + "' is not a number");
+  for (const std::string& part : split_filter_chain(text)) {
+    const auto colon = part.find(':');
+    specs.push_back({part.substr(0, colon), {}});
+    if (colon == std::string::npos) continue;
+    const std::string list = part.substr(colon + 1);
+    for (std::size_t start = 0; start <= list.size();) {
+      const std::size_t comma = list.find(',', start);
+      const std::string kv = list.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+      start = comma == std::string::npos ? list.size() + 1 : comma + 1;
+      const auto eq = kv.find('=');
+      if (eq == std::string::npos) throw std::invalid_argument("filter spec '" + text + "': '" + kv + "' is not key=value");
+      const std::string key = kv.substr(0, eq), value = kv.substr(eq + 1);
+      try {
+        std::size_t used = 0;
+        const double v = std::stod(value, &used);
+        if (used != value.size() || !std::isfinite(v)) throw std::invalid_argument("");
+        specs.back().params[key] = v;
+      } catch (const std::exception&) {
+        throw std::invalid_argument("filter " + specs.back().name + ": " + key + " = '" + value + "' is not a number");
+      }
     }
   }
   return specs;

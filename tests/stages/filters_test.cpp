@@ -138,5 +138,15 @@ TEST(Filters, ChainsSeeOnlyWhatTheFirstKeptAndSpecsAreChecked) {
   EXPECT_THROW(make_filter("baf,", kG), std::invalid_argument);
 }
 
+// The one tokenizer of specs, which make_filter and eval's method lists share.
+TEST(Filters, SpecsSplitIntoTheirFiltersWithTheirParameters) {
+  EXPECT_EQ(split_filter_chain("hotpixel,stcf:k=3,dt=2000"), (std::vector<std::string>{"hotpixel", "stcf:k=3,dt=2000"}));
+  EXPECT_EQ(split_filter_chain("liu:s=1,liu:s=2,nnb"), (std::vector<std::string>{"liu:s=1", "liu:s=2", "nnb"}));
+  EXPECT_EQ(split_filter_chain("hotpixel+stcf:k=3,dt=5"), (std::vector<std::string>{"hotpixel+stcf:k=3,dt=5"}));
+  EXPECT_EQ(split_filter_chain("nnb,dt=5,baf"), (std::vector<std::string>{"nnb:dt=5", "baf"}));
+  EXPECT_THROW(split_filter_chain("dt=5,baf"), std::invalid_argument);
+  EXPECT_THROW(split_filter_chain("baf,,nnb"), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace evd

@@ -37,6 +37,9 @@ using FilterParams = std::map<std::string, double>;
 // filter sees only what the ones before it kept. Throws std::invalid_argument naming the
 // unknown filter, key or bad value.
 std::unique_ptr<EventFilter> make_filter(const std::string& spec, const Geometry& geometry);
+// The filters of a chain, each as its own spec: "hotpixel,stcf:k=3,dt=2000" gives "hotpixel" and
+// "stcf:k=3,dt=2000". Throws std::invalid_argument on an empty part or a parameter before any name.
+std::vector<std::string> split_filter_chain(const std::string& spec);
 
 // The settings a parameter-sweep ROC runs for a spec: its last filter's time parameter (dt, or
 // refractory's period) at 1/16 .. 16 times its value, each as a whole spec. Empty when the filter
