@@ -3,8 +3,8 @@
 # The core: the pipeline's stages and the classical filters.
 add_library(evdenoise_stages STATIC
   neighbourhood_index.cpp graph_builder.cpp shard_stage.cpp noise_rate.cpp support_counts.cpp adaptive_threshold.cpp probe.cpp pixel_activity.cpp stream_measures.cpp event_measures.cpp
-  filters/event_filter.cpp filters/neighbour_support.cpp filters/subsampled.cpp filters/khodamoradi.cpp
-  filters/density.cpp filters/own_pixel.cpp)
+  filters/event_filter.cpp filters/neighbour_support.cpp filters/liu.cpp filters/khodamoradi.cpp
+  filters/yang.cpp filters/refractory.cpp filters/hotpixel.cpp)
 target_include_directories(evdenoise_stages PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(evdenoise_stages PUBLIC evdenoise_io evdenoise_model)
 set_target_properties(evdenoise_stages PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -5,11 +5,12 @@
 #include <stdexcept>
 #include <vector>
 
-#include "stages/filters/density.hpp"
+#include "stages/filters/yang.hpp"
 #include "stages/filters/khodamoradi.hpp"
 #include "stages/filters/neighbour_support.hpp"
-#include "stages/filters/own_pixel.hpp"
-#include "stages/filters/subsampled.hpp"
+#include "stages/filters/refractory.hpp"
+#include "stages/filters/hotpixel.hpp"
+#include "stages/filters/liu.hpp"
 
 namespace evd {
 
@@ -136,11 +137,11 @@ std::unique_ptr<EventFilter> make_one(const Spec& spec, const Geometry& g) {
     n.same_polarity = p.get("polarity", spec.name == "stcf" ? 1 : 0) != 0;
     f = std::make_unique<NeighbourSupportFilter>(g, n);
   } else if (spec.name == "liu") {
-    f = std::make_unique<SubsampledFilter>(g, static_cast<int>(p.get("s", 1)), i64(p.get("dt", 1000)));
+    f = std::make_unique<LiuFilter>(g, static_cast<int>(p.get("s", 1)), i64(p.get("dt", 1000)));
   } else if (spec.name == "khodamoradi") {
     f = std::make_unique<KhodamoradiFilter>(g, i64(p.get("dt", 1000)));
   } else if (spec.name == "yang") {
-    f = std::make_unique<DensityFilter>(g, static_cast<int>(p.get("radius", 2)), i64(p.get("dt", 5000)), static_cast<int>(p.get("density", 3)),
+    f = std::make_unique<YangFilter>(g, static_cast<int>(p.get("radius", 2)), i64(p.get("dt", 5000)), static_cast<int>(p.get("density", 3)),
                                         static_cast<int>(p.get("history", 8)));
   } else if (spec.name == "refractory") {
     f = std::make_unique<RefractoryFilter>(g, i64(p.get("period", 250)));

@@ -5,7 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <evdenoise/event_filter.hpp>
-#include "stages/filters/own_pixel.hpp"
+#include "stages/filters/refractory.hpp"
+#include "stages/filters/hotpixel.hpp"
 
 namespace evd {
 namespace {

@@ -10,9 +10,9 @@
 
 namespace evd {
 
-class SubsampledFilter : public EventFilter {
+class LiuFilter : public EventFilter {
  public:
-  SubsampledFilter(const Geometry& geometry, int shift, std::int64_t dt_us);
+  LiuFilter(const Geometry& geometry, int shift, std::int64_t dt_us);
   void decide(std::span<const Event> events, std::span<Decision> out) override;
   std::string describe() const override;
 

@@ -1,4 +1,4 @@
-#include "stages/filters/subsampled.hpp"
+#include "stages/filters/liu.hpp"
 
 #include <algorithm>
 #include <limits>
@@ -6,7 +6,7 @@
 
 namespace evd {
 
-SubsampledFilter::SubsampledFilter(const Geometry& geometry, int shift, std::int64_t dt_us)
+LiuFilter::LiuFilter(const Geometry& geometry, int shift, std::int64_t dt_us)
     : geometry_(geometry), shift_(shift), dt_us_(dt_us) {
   if (shift < 0 || shift > 6) throw std::invalid_argument("liu: S must be 0..6");
   if (dt_us < 1) throw std::invalid_argument("liu: dt must be at least 1 us");
@@ -15,7 +15,7 @@ SubsampledFilter::SubsampledFilter(const Geometry& geometry, int shift, std::int
   last_t_.assign(static_cast<std::size_t>(groups_x_) * static_cast<std::size_t>(groups_y_), std::numeric_limits<std::int64_t>::min() / 2);
 }
 
-void SubsampledFilter::decide(std::span<const Event> events, std::span<Decision> out) {
+void LiuFilter::decide(std::span<const Event> events, std::span<Decision> out) {
   for (std::size_t i = 0; i < events.size(); ++i) {
     const Event& e = events[i];
     if (!geometry_.contains(e.x, e.y)) {
@@ -32,6 +32,6 @@ void SubsampledFilter::decide(std::span<const Event> events, std::span<Decision>
   }
 }
 
-std::string SubsampledFilter::describe() const { return "liu:s=" + std::to_string(shift_) + ",dt=" + std::to_string(dt_us_); }
+std::string LiuFilter::describe() const { return "liu:s=" + std::to_string(shift_) + ",dt=" + std::to_string(dt_us_); }
 
 }  // namespace evd

@@ -10,9 +10,9 @@
 
 namespace evd {
 
-class DensityFilter : public EventFilter {
+class YangFilter : public EventFilter {
  public:
-  DensityFilter(const Geometry& geometry, int radius, std::int64_t dt_us, int density, int history);
+  YangFilter(const Geometry& geometry, int radius, std::int64_t dt_us, int density, int history);
   void decide(std::span<const Event> events, std::span<Decision> out) override;
   std::string describe() const override;
 

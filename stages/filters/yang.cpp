@@ -1,4 +1,4 @@
-#include "stages/filters/density.hpp"
+#include "stages/filters/yang.hpp"
 
 #include <algorithm>
 #include <limits>
@@ -6,7 +6,7 @@
 
 namespace evd {
 
-DensityFilter::DensityFilter(const Geometry& geometry, int radius, std::int64_t dt_us, int density, int history)
+YangFilter::YangFilter(const Geometry& geometry, int radius, std::int64_t dt_us, int density, int history)
     : geometry_(geometry), radius_(radius), density_(density), history_(history), dt_us_(dt_us) {
   if (radius < 1 || radius > 7) throw std::invalid_argument("yang: radius must be 1..7");
   if (dt_us < 1) throw std::invalid_argument("yang: dt must be at least 1 us");
@@ -18,7 +18,7 @@ DensityFilter::DensityFilter(const Geometry& geometry, int radius, std::int64_t 
   latest_.assign(pixels, std::numeric_limits<std::int64_t>::min() / 2);
 }
 
-void DensityFilter::decide(std::span<const Event> events, std::span<Decision> out) {
+void YangFilter::decide(std::span<const Event> events, std::span<Decision> out) {
   const auto w = static_cast<std::size_t>(geometry_.width);
   const auto k = static_cast<std::size_t>(history_);
   const int window = (2 * radius_ + 1) * (2 * radius_ + 1) * history_;
@@ -47,7 +47,7 @@ void DensityFilter::decide(std::span<const Event> events, std::span<Decision> ou
   }
 }
 
-std::string DensityFilter::describe() const {
+std::string YangFilter::describe() const {
   return "yang:radius=" + std::to_string(radius_) + ",dt=" + std::to_string(dt_us_) + ",density=" + std::to_string(density_) +
          ",history=" + std::to_string(history_);
 }
