@@ -8,6 +8,7 @@
 #include "bench/shipped_model.hpp"
 #include <evdenoise/denoiser.hpp>
 #include <evdenoise/event_filter.hpp>
+#include "stages/time_base.hpp"
 
 namespace {
 
@@ -78,7 +79,7 @@ void BM_BareTimestampLoop(benchmark::State& state) {
   std::vector<std::uint8_t> keep(events.size());
   for (auto _ : state) {
     state.PauseTiming();
-    std::vector<std::int32_t> last(kStride * 262, -(1 << 30));
+    std::vector<std::int32_t> last(kStride * 262, evd::TimeBase::kNever);
     state.ResumeTiming();
     for (std::size_t i = 0; i < events.size(); ++i) {
       const auto& e = events[i];

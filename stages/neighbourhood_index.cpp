@@ -9,9 +9,9 @@ namespace evd {
 
 namespace {
 constexpr std::int64_t kEmpty = std::numeric_limits<std::int64_t>::min();
-constexpr std::int32_t kEmptyOffset = std::numeric_limits<std::int32_t>::min();  // older than any window
-constexpr std::int64_t kRebaseAfter = std::int64_t{1} << 30;  // offsets stay within +-2^30
-constexpr std::int64_t kMaxDepth = std::int64_t{1} << 29;     // T (9 minutes) must fit below that
+constexpr std::int32_t kEmptyOffset = TimeBase::kNever;  // older than any window
+// A query looks back T from an offset >= 0; at most half the range, it never reaches "never".
+constexpr std::int64_t kMaxDepth = TimeBase::kRange / 2;
 }
 
 NeighbourhoodIndex::NeighbourhoodIndex(const Geometry& geometry, const Window& window, std::vector<bool> answered_columns)
@@ -32,28 +32,16 @@ std::size_t NeighbourhoodIndex::slot_of(int x, int y) const {
   return static_cast<std::size_t>(y) * static_cast<std::size_t>(answered_width_) + static_cast<std::size_t>(column_[static_cast<std::size_t>(x)]);
 }
 
-void NeighbourhoodIndex::rebase(std::int64_t t) {
-  const std::int64_t shift = t - base_;
-  for (Entry& entry : rings_) {
-    if (entry.t == kEmptyOffset) continue;
-    const std::int64_t moved = entry.t - shift;
-    // Anything this far back is older than any window (T <= 2^29): forget it.
-    entry.t = moved < -kRebaseAfter ? kEmptyOffset : static_cast<std::int32_t>(moved);
-  }
-  base_ = t;
-}
-
 void NeighbourhoodIndex::insert(const Event& e) {
   // Stream order with non-decreasing time makes "newest first" the same as "latest in the
   // stream first", which is what a ring written at its head gives.
   if (e.t < last_t_) throw std::invalid_argument("index insert: time " + std::to_string(e.t) + " before " + std::to_string(last_t_));
   last_t_ = e.t;
   if (ring_ == 0) return;
-  if (!started_ || e.t - base_ > kRebaseAfter) {
-    if (started_) rebase(e.t);
-    base_ = e.t;
-    started_ = true;
-  }
+  started_ = true;
+  const std::int32_t offset = time_.offset_of(e.t, [this](std::int64_t delta) {
+    for (Entry& entry : rings_) entry.t = TimeBase::shifted(entry.t, delta);
+  });
   const int L = window_.L;
   std::size_t columns[15];
   int n_columns = 0;
@@ -61,7 +49,7 @@ void NeighbourhoodIndex::insert(const Event& e) {
     if (const int c = column_[static_cast<std::size_t>(x)]; c >= 0) columns[n_columns++] = static_cast<std::size_t>(c);
   if (n_columns == 0) return;
   const auto ring = static_cast<std::uint8_t>(ring_);
-  const Entry entry{static_cast<std::int32_t>(e.t - base_), e.x, static_cast<std::uint16_t>(e.y), static_cast<std::uint16_t>(e.p & 1)};
+  const Entry entry{offset, e.x, static_cast<std::uint16_t>(e.y), static_cast<std::uint16_t>(e.p & 1)};
   const auto width = static_cast<std::size_t>(answered_width_);
   const int y0 = std::max(0, e.y - L), y1 = std::min(geometry_.height - 1, e.y + L);
   std::uint8_t* heads = head_.data() + static_cast<std::size_t>(y0) * width;
@@ -78,14 +66,14 @@ void NeighbourhoodIndex::query(const Event& e, std::vector<Neighbour>& out) cons
   out.clear();
   if (column_[static_cast<std::size_t>(e.x)] < 0) throw std::invalid_argument("index query at column " + std::to_string(e.x) + ", which this index does not answer");
   if (ring_ == 0 || !started_) return;
-  const std::int64_t oldest = e.t - window_.T_us - base_;  // as an offset; may exceed 32 bits
+  const std::int64_t oldest = e.t - window_.T_us - time_.base();  // as an offset; may exceed 32 bits
   const std::size_t pixel = slot_of(e.x, e.y);
   const Entry* ring = &rings_[pixel * static_cast<std::size_t>(ring_)];
   int k = head_[pixel];
   for (int n = 0; n < ring_; ++n) {
     const Entry& n_entry = ring[k];
     if (n_entry.t < oldest) break;  // older ones follow, and empty entries are older than all
-    out.push_back({base_ + n_entry.t, static_cast<std::int16_t>(n_entry.x - e.x), static_cast<std::int16_t>(n_entry.y - e.y),
+    out.push_back({time_.base() + n_entry.t, static_cast<std::int16_t>(n_entry.x - e.x), static_cast<std::int16_t>(n_entry.y - e.y),
                    static_cast<std::uint8_t>(n_entry.p)});
     if (++k == ring_) k = 0;
   }

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include <evdenoise/event.hpp>
+#include "stages/time_base.hpp"
 
 namespace evd {
 
@@ -38,16 +39,14 @@ class NeighbourhoodIndex {
   void query(const Event& e, std::vector<Neighbour>& out) const;
 
  private:
-  // Times are kept as 32-bit offsets from base_, which moves forward (rebase()) before they
-  // could overflow: 8-byte entries halve the memory a ring takes, and the rings are what the
-  // cache holds.
+  // Times are offsets from time_'s base (stages/time_base.hpp): 8-byte entries halve the memory
+  // a ring takes, and the rings are what the cache holds.
   struct Entry {
     std::int32_t t;
     std::int16_t x;
     std::uint16_t y : 15, p : 1;  // the polarity bit beside the row keeps an entry at 8 bytes
   };
   std::size_t slot_of(int x, int y) const;
-  void rebase(std::int64_t t);
 
   Geometry geometry_;
   Window window_;
@@ -61,7 +60,7 @@ class NeighbourhoodIndex {
   std::vector<Entry> rings_;
   std::vector<std::uint8_t> head_;
   std::int64_t last_t_;
-  std::int64_t base_ = 0;
+  TimeBase time_;
   bool started_ = false;
 };
 

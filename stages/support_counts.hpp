@@ -13,6 +13,7 @@
 
 #include <evdenoise/event.hpp>
 #include "model/noise_calibration.hpp"
+#include "stages/time_base.hpp"
 
 namespace evd {
 
@@ -33,16 +34,15 @@ class SupportCounter {
   std::size_t window_count_;
   // One lane per window (GCC and Clang vector extensions; plain code where the target has no vectors).
   using Lanes = std::int32_t __attribute__((vector_size(4 * SupportCountParams::kMaxWindows)));
-  Lanes windows_{};  // at most 2^30 us; unused ones 0
+  Lanes windows_{};  // at most TimeBase::kRange; unused ones 0
   // Last time per pixel and polarity, on a grid padded by the radius with "never" so that the
   // square is read with no border branches.
   std::size_t stride_;
-  void rebase(std::int64_t t);
   // Each window's count around grid cell `at` at time `now` (relative to the base).
   Lanes support_at(const std::vector<std::int32_t>& grid, std::size_t at, std::int32_t now) const;
-  std::vector<std::int32_t> last_[2];  // microseconds after base_us_
-  std::int64_t base_us_ = 0;
-  bool based_ = false;
+  std::vector<std::int32_t> last_[2];  // offsets from time_'s base
+  TimeBase time_;
+  bool started_ = false;
 };
 
 }  // namespace evd

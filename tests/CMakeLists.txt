@@ -27,6 +27,7 @@ add_executable(evdenoise_tests
   stages/recycling_pool_test.cpp
   stages/noise_rate_test.cpp
   stages/support_counts_test.cpp
+  stages/time_base_test.cpp
   stages/adaptive_threshold_test.cpp
   stages/pixel_activity_test.cpp
   stages/metrics_test.cpp

@@ -143,7 +143,7 @@ def test_installed_package_imports_and_finds_the_shipped_model_under_its_prefix(
     prefix = tmp_path / "prefix"
     subprocess.run(["cmake", "--install", os.environ["EVD_BINARY_DIR"], "--prefix", str(prefix)], check=True, stdout=subprocess.DEVNULL)
     said = subprocess.run([sys.executable, "-c", "import evdenoise; print(evdenoise.__file__); print(evdenoise.shipped_model_path())"],
-                          env={**os.environ, "PYTHONPATH": str(prefix / "lib/python3/dist-packages")},
+                          env={**os.environ, "PYTHONPATH": str(prefix / "lib/python3/dist-packages")}, cwd=tmp_path,
                           check=True, capture_output=True, text=True).stdout.split()
     assert said[0] == str(prefix / "lib/python3/dist-packages/evdenoise/__init__.py")
     assert said[1] == str(prefix / "share/evdenoise/models/default.safetensors")

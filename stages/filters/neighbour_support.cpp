@@ -7,8 +7,8 @@
 namespace evd {
 
 namespace {
-constexpr std::int32_t kNever = std::numeric_limits<std::int32_t>::min() / 2;  // -2^30
-constexpr std::int64_t kRange = kLongestFilterWindowUs;  // offsets of event times stay in [0, kRange)
+constexpr std::int32_t kNever = TimeBase::kNever;
+constexpr std::int64_t kRange = TimeBase::kRange;
 }
 
 NeighbourSupportFilter::NeighbourSupportFilter(const Geometry& geometry, const NeighbourSupportParams& params)
@@ -36,19 +36,10 @@ inline std::size_t NeighbourSupportFilter::slot(const Event& e) const {
 }
 
 inline std::int32_t NeighbourSupportFilter::offset_of(std::int64_t t) {
-  if (t - base_us_ < 0 || t - base_us_ >= kRange) [[unlikely]] move_base(t);
-  return static_cast<std::int32_t>(t - base_us_);
-}
-
-// Puts t in the middle of the range, so that neither a long stream nor a step back in time
-// moves the base again soon; cells keep their times, clamped to the range, and "never" stays.
-void NeighbourSupportFilter::move_base(std::int64_t t) {
-  const std::int64_t new_base = t - kRange / 2;
-  const std::int64_t shift = base_us_ - new_base;
-  for (std::vector<std::int32_t>* grid : {&any_, &by_polarity_[0], &by_polarity_[1]})
-    for (std::int32_t& cell : *grid)
-      if (cell != kNever) cell = static_cast<std::int32_t>(std::clamp<std::int64_t>(cell + shift, kNever, kRange));
-  base_us_ = new_base;
+  return time_.offset_of(t, [this](std::int64_t delta) {
+    for (std::vector<std::int32_t>* grid : {&any_, &by_polarity_[0], &by_polarity_[1]})
+      for (std::int32_t& cell : *grid) cell = TimeBase::shifted(cell, delta);
+  });
 }
 
 template <bool kSamePolarity, bool k3x3>

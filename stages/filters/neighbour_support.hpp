@@ -8,6 +8,7 @@
 #include <vector>
 
 #include <evdenoise/event_filter.hpp>
+#include "stages/time_base.hpp"
 
 namespace evd {
 
@@ -29,19 +30,17 @@ class NeighbourSupportFilter : public EventFilter {
   template <bool kSamePolarity, bool k3x3>
   void run(std::span<const Event> events, std::span<Decision> out);
   std::size_t slot(const Event& e) const;
-  std::int32_t offset_of(std::int64_t t);  // moves the time base when t leaves its range
-  void move_base(std::int64_t t);
+  std::int32_t offset_of(std::int64_t t);  // time_'s, shifting every grid when the base moves
 
   Geometry geometry_;
   NeighbourSupportParams params_;
   // Last timestamps on a grid padded by `radius` on every side with "never", so that the test
   // reads a fixed list of offsets with no border branches: one grid for any polarity, or one per
-  // polarity when supporters must match. Times are 32-bit offsets from `base_us_` (half the
-  // memory of 64-bit times, so the grids of a 346x260 sensor stay in L2); the base moves when a
-  // time strays 2^30 us from it, and offsets that fall off the range become "never".
+  // polarity when supporters must match; times as stages/time_base.hpp keeps them (the grids of
+  // a 346x260 sensor stay in L2).
   std::size_t stride_;
   std::vector<std::ptrdiff_t> offsets_;  // the square around a pixel, the pixel itself left out
-  std::int64_t base_us_ = 0;
+  TimeBase time_;
   std::vector<std::int32_t> any_, by_polarity_[2];
 };
 
