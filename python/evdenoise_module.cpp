@@ -139,6 +139,7 @@ class EventsView {
   }
 
   std::span<const Event> events() const { return events_; }
+  const py::array& array() const { return array_; }
   std::int64_t last_t() const { return last_t_; }
   bool in_place() const { return in_place_; }
 
@@ -194,6 +195,7 @@ evd::ReaderOptions reader_options(const py::kwargs& options) {
 py::array to_array(const evd::EventChunk& chunk, bool with_label) {
   py::array out(event_dtype(with_label), std::vector<py::ssize_t>{static_cast<py::ssize_t>(chunk.events.size())});
   auto* bytes = static_cast<char*>(out.mutable_data());
+  if (chunk.events.empty()) return out;  // memcpy from an empty vector's null data is undefined
   std::memcpy(bytes, chunk.events.data(), chunk.events.size() * sizeof(Event));
   for (std::size_t i = 0; i < chunk.events.size(); ++i) {
     bytes[i * sizeof(Event) + 13] = static_cast<char>(with_label && i < chunk.labels.size() ? chunk.labels[i] : 0);
@@ -235,7 +237,7 @@ void write_events(const py::object& file, const py::object& events, const py::ob
   Geometry g{32767, 32767};
   if (!geometry.is_none()) g = to_geometry(geometry);
   const EventsView view(events, g, std::numeric_limits<std::int64_t>::min());
-  const py::array array = py::array::ensure(events);
+  const py::array& array = view.array();
   evd::EventChunk chunk;
   chunk.events.assign(view.events().begin(), view.events().end());
   const py::dtype dtype = array.dtype();
@@ -302,7 +304,7 @@ class PyDenoiser {
       py::gil_scoped_release unlocked;
       denoiser_->push(view.events());
     }
-    last_t_ = view.events().empty() ? last_t_ : view.last_t();
+    last_t_ = view.last_t();
     pushed_ += view.events().size();
   }
 

@@ -214,3 +214,11 @@ def test_a_file_bad_part_way_keeps_the_events_before_the_fault(generated, tmp_pa
     assert str(bad) in str(caught.value)
     assert caught.value.file == str(bad)
     assert len(caught.value.events) == 100
+
+
+def test_empty_arrays_and_files_are_fine(tmp_path):
+    empty = np.zeros(0, dtype=evdenoise.EVENT_DTYPE)
+    evdenoise.write(tmp_path / "empty.txt", empty, geometry=(4, 4))
+    assert len(evdenoise.read(tmp_path / "empty.txt", geometry="4x4")) == 0
+    keep, score = evdenoise.Denoiser(4, 4).decide(empty)
+    assert keep.shape == (0,) and score.shape == (0,)
