@@ -88,6 +88,8 @@ add_library(evdenoise INTERFACE)
 target_link_libraries(evdenoise INTERFACE evdenoise_io evdenoise_model evdenoise_stages evdenoise_pipeline TBB::tbb Eigen3::Eigen)
 target_include_directories(evdenoise INTERFACE ${CONCURRENTQUEUE_INCLUDE_DIR})
 add_library(evdenoise::evdenoise ALIAS evdenoise)
+# The HDF5 and MAT formats, loaded by the core when a file needs them: built with whatever uses it.
+add_dependencies(evdenoise evdenoise_hdf5)
 add_library(evdenoise_lab INTERFACE)
 target_link_libraries(evdenoise_lab INTERFACE evdenoise evdenoise_io_lab evdenoise_stages_lab evdenoise_pipeline_lab)
 add_library(evdenoise::lab ALIAS evdenoise_lab)

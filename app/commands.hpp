@@ -27,8 +27,5 @@ Runner add_dataset_command(CLI::App& app);
 Runner add_eval_command(CLI::App& app);
 // The trainer's options, on the app given (the root of `evdenoise-train`, built with libtorch).
 Runner add_train_options(CLI::App& app);
-// `evdenoise train ...` runs `evdenoise-train ...` from this program's folder: returns whether
-// argv asks for it; if so, the trainer replaces this process, or `exit_code` says why it could not.
-bool run_trainer_if_asked(int argc, char** argv, int& exit_code);
 
 }  // namespace evd::app

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <fstream>
 
+#include "app/command_homes.hpp"
 #include "app/commands.hpp"
 #include "app/reader_flags.hpp"
 #include "io/graph_dataset.hpp"
@@ -34,7 +35,7 @@ std::vector<std::uint32_t> read_hot_list(const std::string& path) {
 }  // namespace
 
 Runner add_dataset_command(CLI::App& app) {
-  auto* dataset = app.add_subcommand("dataset", "graph-sample datasets for training and evaluation");
+  auto* dataset = app.add_subcommand("dataset", std::string(summary_of("dataset")));
   dataset->require_subcommand(1);
   auto* cmd = dataset->add_subcommand("build", "sample labelled streams into a graph-sample file");
   struct Args {

@@ -11,6 +11,7 @@
 #include <spdlog/spdlog.h>
 #include <tbb/global_control.h>
 
+#include "app/command_homes.hpp"
 #include "app/commands.hpp"
 #include "app/progress.hpp"
 #include "app/reader_flags.hpp"
@@ -326,7 +327,7 @@ int evaluate_dataset(const EvalArgs& a, const std::vector<std::string>& filters,
 }  // namespace
 
 Runner add_eval_command(CLI::App& app) {
-  auto* cmd = app.add_subcommand("eval", "compare the classical filters (and a model) on a labelled recording or a graph-sample file");
+  auto* cmd = app.add_subcommand("eval", std::string(summary_of("eval")));
   auto a = std::make_shared<EvalArgs>();
   auto* in = cmd->add_option("IN", a->in, "a labelled event file (from inject, simulate or label; unlabelled: ESR only)");
   auto* dataset = cmd->add_option("--dataset", a->dataset, "instead of IN: a graph-sample file (dataset build); its scenes are scored at their samples");

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <spdlog/spdlog.h>
 
+#include "app/command_homes.hpp"
 #include "app/commands.hpp"
 #include "app/progress.hpp"
 #include "app/reader_flags.hpp"
@@ -16,7 +17,7 @@
 namespace evd::app {
 
 Runner add_label_command(CLI::App& app) {
-  auto* label = app.add_subcommand("label", "label a recording's events real or noise");
+  auto* label = app.add_subcommand("label", std::string(summary_of("label")));
   label->require_subcommand(1);
   auto* cmd = label->add_subcommand("kogtl", "KoGTL: events fitted by ICP to the Canny edges of the APS frames; within B px real");
   struct Args {

@@ -1,39 +1,23 @@
-// evdenoise: event-camera denoising from the command line.
+// evdenoise: event-camera denoising from the command line. This front program holds the commands
+// that need only the library; the lab's and the trainer's run as programs of their own beside it
+// (app/command_homes.hpp), so that it starts without loading OpenCV, cairo or libtorch.
 #include <CLI/CLI.hpp>
 
+#include "app/command_homes.hpp"
 #include "app/commands.hpp"
 #include "app/program.hpp"
 
 int main(int argc, char** argv) {
-  if (int code = 0; evd::app::run_trainer_if_asked(argc, argv, code)) return code;
+  if (int code = 0; evd::app::run_elsewhere_if_asked(argc, argv, code)) return code;
 
   CLI::App app{"evdenoise: removes noise from event-camera streams", "evdenoise"};
-  app.require_subcommand(1);
-  std::vector<std::pair<CLI::App*, evd::app::Runner>> commands;
-  const auto add = [&](evd::app::Runner (*adder)(CLI::App&)) {
-    const std::size_t before = app.get_subcommands({}).size();
-    evd::app::Runner run = adder(app);
-    commands.emplace_back(app.get_subcommands({}).at(before), std::move(run));
-  };
-  add(evd::app::add_info_command);
-  add(evd::app::add_convert_command);
-  add(evd::app::add_generate_command);
-  add(evd::app::add_model_command);
-  add(evd::app::add_filter_command);
-  add(evd::app::add_bench_command);
-  add(evd::app::add_inject_command);
-  add(evd::app::add_render_command);
-  add(evd::app::add_simulate_command);
-  add(evd::app::add_label_command);
-  add(evd::app::add_dataset_command);
-  add(evd::app::add_eval_command);
-  // Listed for --help only: run_trainer_if_asked() hands `train` to evdenoise-train before parsing.
-  app.add_subcommand("train", "train the GNN-Transformer on a graph-sample file: runs evdenoise-train (libtorch) from this program's folder")
-      ->allow_extras();
-
-  return evd::app::run_program(app, argc, argv, [&] {
-    for (auto& [command, run] : commands)
-      if (command->parsed()) return run();
-    return 0;
-  });
+  return evd::app::run_commands(app, argc, argv,
+                                {evd::app::add_info_command, evd::app::add_convert_command, evd::app::add_generate_command,
+                                 evd::app::add_filter_command, evd::app::add_bench_command, evd::app::add_inject_command},
+                                [&] {
+                                  // Listed for --help only: run_elsewhere_if_asked() has handed these to their programs.
+                                  for (const evd::app::CommandHome& home : evd::app::commands_elsewhere())
+                                    app.add_subcommand(std::string(home.command), std::string(home.summary) + " (runs " + std::string(home.program) + ")")
+                                        ->allow_extras();
+                                });
 }

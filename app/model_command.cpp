@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "app/command_homes.hpp"
 #include "app/commands.hpp"
 #include "app/sample_report.hpp"
 #include "io/graph_dataset.hpp"
@@ -97,7 +98,7 @@ int run_calibrate(const std::string& in, const std::string& data, const std::str
 }  // namespace
 
 Runner add_model_command(CLI::App& app) {
-  auto* cmd = app.add_subcommand("model", "create or inspect model files");
+  auto* cmd = app.add_subcommand("model", std::string(summary_of("model")));
   cmd->require_subcommand(1);
   auto* init = cmd->add_subcommand("init", "write a randomly initialised model (safetensors)");
   auto* info = cmd->add_subcommand("info", "print a model file's architecture and window");

@@ -7,6 +7,7 @@
 #include <map>
 #include <sstream>
 
+#include "app/command_homes.hpp"
 #include "app/commands.hpp"
 #include "app/reader_flags.hpp"
 #include "io/picture.hpp"
@@ -45,7 +46,7 @@ class DecisionFile {
 }  // namespace
 
 Runner add_render_command(CLI::App& app) {
-  auto* cmd = app.add_subcommand("render", "draw the events of a time window as a PNG");
+  auto* cmd = app.add_subcommand("render", std::string(summary_of("render")));
   struct Args {
     std::string in, out, decisions;
     bool labels = false, frame = false;

@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "app/command_homes.hpp"
 #include "app/commands.hpp"
 #include "app/progress.hpp"
 #include "io/picture.hpp"
@@ -15,7 +16,7 @@
 namespace evd::app {
 
 Runner add_simulate_command(CLI::App& app) {
-  auto* cmd = app.add_subcommand("simulate", "simulate a DVS recording with exact labels and APS frames");
+  auto* cmd = app.add_subcommand("simulate", std::string(summary_of("simulate")));
   struct Args {
     std::string out, geometry = "346x260", motion = "square", texture;
     SimulatorConfig sim;

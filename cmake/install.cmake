@@ -15,7 +15,9 @@ endforeach()
 
 add_library(evdenoise_shared SHARED ${EVD_CORE_OBJECTS})
 # The core's archives add nothing the objects lack; linked for their own dependencies (oneTBB,
-# LZ4, Zstd, FlatBuffers, pugixml, HDF5, matio), which stay private to the shared library.
+# LZ4, Zstd, FlatBuffers, pugixml), which stay private to the shared library. The HDF5 and MAT
+# formats are the HDF5 component, lib/evdenoise/libevdenoise_hdf5.so, which the core loads when a
+# file needs it.
 target_link_libraries(evdenoise_shared PRIVATE ${EVD_CORE_MODULES})
 target_include_directories(evdenoise_shared INTERFACE ${EVD_PUBLIC_INCLUDE_DIRS} $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_features(evdenoise_shared INTERFACE cxx_std_20)
@@ -25,14 +27,15 @@ set_target_properties(evdenoise_shared PROPERTIES OUTPUT_NAME evdenoise EXPORT_N
 add_library(evdenoise_static STATIC ${EVD_CORE_OBJECTS})
 # A static library's users link its dependencies themselves: the package finds the ones with a
 # CMake package and names the others by the files this build linked.
-target_link_libraries(evdenoise_static INTERFACE TBB::tbb spdlog::spdlog pugixml::pugixml zstd::libzstd_shared ZLIB::ZLIB
-  flatbuffers::flatbuffers ${LZ4_LINK_LIBRARIES} ${MATIO_LINK_LIBRARIES} ${HDF5_C_LIBRARIES})
+target_link_libraries(evdenoise_static INTERFACE TBB::tbb spdlog::spdlog pugixml::pugixml zstd::libzstd_shared
+  flatbuffers::flatbuffers ${LZ4_LINK_LIBRARIES} ${CMAKE_DL_LIBS})
 target_include_directories(evdenoise_static INTERFACE ${EVD_PUBLIC_INCLUDE_DIRS} $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_features(evdenoise_static INTERFACE cxx_std_20)
 set_target_properties(evdenoise_static PROPERTIES OUTPUT_NAME evdenoise EXPORT_NAME evdenoise_static)
 
 install(TARGETS evdenoise_shared evdenoise_static EXPORT evdenoiseTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(TARGETS evdenoise_hdf5 LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/evdenoise)
 foreach(module io model stages pipeline)
   install(DIRECTORY ${PROJECT_SOURCE_DIR}/${module}/include/evdenoise DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 endforeach()
@@ -43,7 +46,7 @@ install(FILES ${PROJECT_SOURCE_DIR}/LICENSE DESTINATION ${CMAKE_INSTALL_DATADIR}
 set(EVD_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/evdenoise)
 install(EXPORT evdenoiseTargets NAMESPACE evdenoise:: DESTINATION ${EVD_CMAKE_DIR})
 configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/evdenoiseConfig.cmake.in
-  ${PROJECT_BINARY_DIR}/evdenoiseConfig.cmake INSTALL_DESTINATION ${EVD_CMAKE_DIR} PATH_VARS CMAKE_INSTALL_DATADIR)
+  ${PROJECT_BINARY_DIR}/evdenoiseConfig.cmake INSTALL_DESTINATION ${EVD_CMAKE_DIR} PATH_VARS CMAKE_INSTALL_DATADIR CMAKE_INSTALL_LIBDIR)
 write_basic_package_version_file(${PROJECT_BINARY_DIR}/evdenoiseConfigVersion.cmake COMPATIBILITY SameMinorVersion)
 install(FILES ${PROJECT_BINARY_DIR}/evdenoiseConfig.cmake ${PROJECT_BINARY_DIR}/evdenoiseConfigVersion.cmake
   DESTINATION ${EVD_CMAKE_DIR})

@@ -4,6 +4,7 @@
 
 #include "io/detail/byte_source.hpp"
 #include "io/detail/formats.hpp"
+#include "io/detail/hdf5_component.hpp"
 #include "io/detail/reader_base.hpp"
 
 namespace evd {
@@ -84,8 +85,8 @@ std::unique_ptr<EventReader> open_reader(const std::string& path, const ReaderOp
     case Format::evt2:
     case Format::evt3: return detail::make_raw_reader(path, format, options);
     case Format::dat: return detail::make_dat_reader(path, options);
-    case Format::hdf5: return detail::make_hdf5_reader(path, options);
-    case Format::mat: return detail::make_mat_reader(path, options);
+    case Format::hdf5: return detail::hdf5_component(path).hdf5_reader(path, options);
+    case Format::mat: return detail::hdf5_component(path).mat_reader(path, options);
     case Format::libcaer: return detail::make_libcaer_reader(path, options);
     case Format::unknown: break;
   }

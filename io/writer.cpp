@@ -1,6 +1,7 @@
 #include <evdenoise/writer.hpp>
 
 #include "io/detail/formats.hpp"
+#include "io/detail/hdf5_component.hpp"
 
 namespace evd {
 
@@ -15,8 +16,8 @@ std::unique_ptr<EventWriter> open_writer(const std::string& path, const WriterOp
     case Format::aedat4: return detail::make_aedat4_writer(path, options);
     case Format::evt2: return detail::make_evt2_writer(path, options);
     case Format::dat: return detail::make_dat_writer(path, options);
-    case Format::hdf5: return detail::make_hdf5_writer(path, options);
-    case Format::mat: return detail::make_mat_writer(path, options);
+    case Format::hdf5: return detail::hdf5_component(path).hdf5_writer(path, options);
+    case Format::mat: return detail::hdf5_component(path).mat_writer(path, options);
     case Format::evt3:
       // A ".raw" name means EVT 3.0 when reading headerless data, but our RAW writer is EVT 2.0.
       if (options.format == Format::unknown && path.size() >= 4 && path.compare(path.size() - 4, 4, ".raw") == 0)

@@ -1,4 +1,5 @@
-// Private: one factory per format; open_reader() and open_writer() dispatch to them.
+// Private: one factory per format; open_reader() and open_writer() dispatch to them (to HDF5's and
+// MAT's through the HDF5 component, io/detail/hdf5_component.hpp, which holds them).
 #pragma once
 
 #include <memory>

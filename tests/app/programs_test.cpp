@@ -1,5 +1,6 @@
-// The programs' promises: evdenoise starts without libtorch (the trainer is a program of its own),
-// `evdenoise train` says plainly when that program is not beside it, and a program that embeds
+// The programs' promises: evdenoise starts without the lab's libraries (its lab commands and the
+// trainer are programs of their own that it hands them to), says plainly when one of those is not
+// beside it, and a program that embeds
 // the library, in this build or as a project of its own against the installed package, links
 // none of the lab's heavy libraries.
 #include <gtest/gtest.h>
@@ -25,12 +26,44 @@ void expect_links_none_of(const std::string& program, std::initializer_list<cons
   for (const char* library : libraries) EXPECT_EQ(linked.find(library), std::string::npos) << library << " in\n" << linked;
 }
 
-TEST(Programs, EvdenoiseLinksNoLibtorch) { expect_links_none_of(EVD_CLI_PATH, {"libtorch", "libc10"}); }
+TEST(Programs, EvdenoiseLinksNoneOfTheLabsLibraries) {
+  expect_links_none_of(EVD_CLI_PATH, {"libopencv", "libcairo", "libtorch", "libc10", "libhdf5", "libmatio"});
+}
+
+// HDF5 and MAT files are read by the HDF5 component, which the core loads only when it meets one;
+// when that component is missing, the error names the file, the component and where it looked.
+TEST(Programs, HdfFilesLoadTheHdf5ComponentWhenMetAndOnlyThen) {
+  ScratchDir dir;
+  const Geometry g{64, 48};
+  const EventChunk stream = random_stream(g, 500, 0, 5, false);
+  const std::string h5 = dir.file("a.h5"), aedat4 = dir.file("a.aedat4");
+  write_events(h5, stream, g);
+  write_events(aedat4, stream, g);
+  std::string said;
+  ASSERT_EQ(run_command(std::string(EVD_CLI_PATH) + " info '" + h5 + "' 2>&1", &said), 0) << said;
+  EXPECT_NE(said.find("events          500"), std::string::npos) << said;
+
+  const std::string missing = "EVDENOISE_HDF5_COMPONENT='" + dir.file("nowhere.so") + "' ";
+  ASSERT_EQ(run_command(missing + EVD_CLI_PATH + " info '" + aedat4 + "' 2>&1", &said), 0) << said;
+  EXPECT_EQ(run_command(missing + EVD_CLI_PATH + " info '" + h5 + "' 2>&1", &said), 2) << said;
+  for (const std::string& named : {h5, std::string("libevdenoise_hdf5.so"), dir.file("nowhere.so")})
+    EXPECT_NE(said.find(named), std::string::npos) << named << " not in: " << said;
+}
+
+// Every command of the lab's program answers through the front one, with its own options.
+TEST(Programs, TheLabsCommandsRunThroughEvdenoise) {
+  for (const char* command : {"render", "simulate", "label", "dataset", "eval", "model"}) {
+    std::string help;
+    EXPECT_EQ(run_cli(std::string(command) + " --help", &help), 0) << command << ": " << help;
+    EXPECT_NE(help.find("Usage: evdenoise " + std::string(command)), std::string::npos) << help;
+  }
+}
 
 #ifdef EVD_EMBEDDING_EXAMPLE_PATH
-// evdenoise::evdenoise is the library a program embeds: the lab's libraries stay out of it.
-TEST(Programs, AnEmbeddingProgramLinksNoOpenCvCairoOrLibtorch) {
-  expect_links_none_of(EVD_EMBEDDING_EXAMPLE_PATH, {"libopencv", "libcairo", "libtorch", "libc10"});
+// evdenoise::evdenoise is the library a program embeds: the lab's libraries stay out of it, and
+// HDF5 with them until a file needs it.
+TEST(Programs, AnEmbeddingProgramLinksNoneOfTheLabsLibrariesNorHdf5) {
+  expect_links_none_of(EVD_EMBEDDING_EXAMPLE_PATH, {"libopencv", "libcairo", "libtorch", "libc10", "libhdf5", "libmatio"});
 }
 #endif
 
@@ -43,7 +76,8 @@ TEST(Programs, AProjectOfItsOwnBuildsAgainstTheInstalledPackageAndDenoises) {
   std::string log;
   ASSERT_EQ(run_command("cmake --install '" EVD_BINARY_DIR "' --prefix '" + prefix + "' 2>&1", &log), 0) << log;
   for (const char* installed : {"include/evdenoise/denoiser.hpp", "lib/cmake/evdenoise/evdenoiseConfig.cmake", "lib/pkgconfig/evdenoise.pc",
-                                "lib/libevdenoise.a", "share/evdenoise/models/default.safetensors", "bin/evdenoise"})
+                                "lib/libevdenoise.a", "lib/evdenoise/libevdenoise_hdf5.so", "share/evdenoise/models/default.safetensors",
+                                "bin/evdenoise", "bin/evdenoise-lab"})
     EXPECT_TRUE(std::filesystem::exists(prefix + "/" + installed)) << installed;
 
   const Geometry g{64, 48};
@@ -78,7 +112,7 @@ TEST(Programs, AProjectOfItsOwnBuildsAgainstTheInstalledPackageAndDenoises) {
     ASSERT_EQ(run_command("ldd '" + build + "/denoise_file' 2>&1", &linked), 0) << linked;
     if (link_static) EXPECT_EQ(linked.find("libevdenoise"), std::string::npos) << linked;
     else EXPECT_NE(linked.find(prefix + "/lib/libevdenoise.so"), std::string::npos) << linked;
-    expect_links_none_of(build + "/denoise_file", {"libopencv", "libcairo", "libtorch", "libc10"});
+    expect_links_none_of(build + "/denoise_file", {"libopencv", "libcairo", "libtorch", "libc10", "libhdf5", "libmatio"});
   }
 }
 
@@ -94,11 +128,20 @@ TEST(Programs, TrainWithoutTheTrainerBesideItSaysWhatIsMissing) {
   EXPECT_NE(said.find("libtorch"), std::string::npos) << said;
 }
 
-TEST(Programs, HelpListsTheTrainCommand) {
+TEST(Programs, EvalWithoutTheLabBesideItSaysWhatIsMissing) {
+  ScratchDir dir;
+  const std::filesystem::path alone = dir.file("evdenoise");
+  std::filesystem::copy_file(EVD_CLI_PATH, alone);
+  std::string said;
+  EXPECT_EQ(run_command("'" + alone.string() + "' eval x.h5 2>&1", &said), 1);
+  EXPECT_NE(said.find((alone.parent_path() / "evdenoise-lab").string() + " does not exist"), std::string::npos) << said;
+}
+
+TEST(Programs, HelpListsTheCommandsOfEveryProgram) {
   std::string help;
   ASSERT_EQ(run_cli("--help", &help), 0);
-  EXPECT_NE(help.find("train"), std::string::npos) << help;
-  EXPECT_NE(help.find("evdenoise-train"), std::string::npos) << help;
+  for (const char* listed : {"info", "filter", "bench", "eval", "evdenoise-lab", "train", "evdenoise-train"})
+    EXPECT_NE(help.find(listed), std::string::npos) << listed << " not in\n" << help;
 }
 
 }  // namespace

@@ -8,6 +8,15 @@
 
 #include <evdenoise/reader.hpp>
 
+#ifdef EVD_FUZZ_LINKS_HDF5_COMPONENT
+#include "io/detail/hdf5_component.hpp"
+
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+  evd::detail::use_linked_hdf5_component(*evd_hdf5_component());
+  return 0;
+}
+#endif
+
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   // The readers take paths; an in-memory file keeps the fuzzer off the disk.
   static const int fd = memfd_create("evd-fuzz", 0);
