@@ -1,5 +1,7 @@
 #include "stages/dvs_simulator.hpp"
 
+#include "stages/pixel_poisson.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -182,23 +184,14 @@ void DvsSimulator::step(double t0, double t1) {
 
 void DvsSimulator::noise(double t0, double t1) {
   const Geometry& g = config_.geometry;
-  const double seconds = (t1 - t0) * 1e-6;
   // Shot noise: one Poisson process over the sensor, each event on a pixel drawn by its rate
   // (dark pixels four times the bright ones', v2e), ON and OFF alike likely.
   std::vector<double> rate(brightness_.size());
   for (std::size_t p = 0; p < rate.size(); ++p) rate[p] = light_.shot_rate_hz * ((kShotBrightFactor - 1) * brightness_[p] + 1);
-  const double total = std::accumulate(rate.begin(), rate.end(), 0.0);
-  if (total > 0) {
-    std::discrete_distribution<std::size_t> pixel(rate.begin(), rate.end());
-    std::uniform_real_distribution<double> when(t0, t1);
-    std::bernoulli_distribution polarity(0.5);
-    for (int n = std::poisson_distribution<int>(total * seconds)(rng_); n > 0; --n) {
-      const std::size_t p = pixel(rng_);
-      pending_.push_back(Event{static_cast<std::int64_t>(std::floor(when(rng_))), static_cast<std::int16_t>(p % static_cast<std::size_t>(g.width)),
-                               static_cast<std::int16_t>(p / static_cast<std::size_t>(g.width)), static_cast<std::uint8_t>(polarity(rng_))});
-      pending_labels_.push_back(kNoise);
-    }
-  }
+  PixelPoisson(rate).append_window(t0, t1, g.width, rng_, [&](const Event& e) {
+    pending_.push_back(e);
+    pending_labels_.push_back(kNoise);
+  });
   // Leak events: periodic ON events per pixel, the period jittered (v2e's leak model).
   if (light_.leak_rate_hz > 0) {
     std::normal_distribution<double> period(1e6 / light_.leak_rate_hz, kLeakJitter * 1e6 / light_.leak_rate_hz);

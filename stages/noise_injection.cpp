@@ -41,8 +41,7 @@ NoiseInjector::NoiseInjector(const Geometry& geometry, const NoiseSpec& spec, Re
   for (double& r : shot_rate_) r = std::pow(10.0, spec.rate_spread_decades * z(rng_));
   const double mean = std::accumulate(shot_rate_.begin(), shot_rate_.end(), 0.0) / static_cast<double>(pixels);
   for (double& r : shot_rate_) r *= spec.shot_rate_hz / mean;
-  shot_total_hz_ = spec.shot_rate_hz * static_cast<double>(pixels);
-  if (shot_total_hz_ > 0) shot_pixel_ = std::discrete_distribution<std::uint32_t>(shot_rate_.begin(), shot_rate_.end());
+  if (spec.shot_rate_hz > 0) shot_ = PixelPoisson(shot_rate_);
 
   std::vector<std::uint32_t> all(pixels);
   std::iota(all.begin(), all.end(), 0u);
@@ -51,14 +50,13 @@ NoiseInjector::NoiseInjector(const Geometry& geometry, const NoiseSpec& spec, Re
     std::swap(all[static_cast<std::size_t>(i)], all[pick(rng_)]);
   }
   hot_.assign(all.begin(), all.begin() + spec.hot_pixels);
-  hot_total_hz_ = spec.hot_rate_hz * static_cast<double>(hot_.size());
+  hot_process_ = PixelPoisson(hot_.size(), spec.hot_rate_hz);
   // Draws beyond the plain spec come after all of its own, so that a plain spec's noise is the
   // same as before these options existed.
   if (spec.hot_rate_max_hz > spec.hot_rate_hz && !hot_.empty()) {
     std::uniform_real_distribution<double> log_rate(std::log(spec.hot_rate_hz), std::log(spec.hot_rate_max_hz));
     for (std::size_t i = 0; i < hot_.size(); ++i) hot_rate_.push_back(std::exp(log_rate(rng_)));
-    hot_total_hz_ = std::accumulate(hot_rate_.begin(), hot_rate_.end(), 0.0);
-    hot_pick_ = std::discrete_distribution<std::size_t>(hot_rate_.begin(), hot_rate_.end());
+    hot_process_ = PixelPoisson(hot_rate_);
   }
   if (spec.hot_fixed_polarity)
     for (std::size_t i = 0; i < hot_.size(); ++i) hot_polarity_.push_back(static_cast<std::int8_t>(std::bernoulli_distribution(0.5)(rng_)));
@@ -99,8 +97,8 @@ double NoiseInjector::next_leak_period_us() {
 void NoiseInjector::start(std::int64_t t0) {
   started_ = true;
   const auto origin = static_cast<double>(t0);
-  next_shot_ = shot_total_hz_ > 0 ? origin + next_gap_us(shot_total_hz_) : kNever;
-  next_hot_ = hot_total_hz_ > 0 ? origin + next_gap_us(hot_total_hz_) : kNever;
+  next_shot_ = shot_.silent() ? kNever : origin + shot_.gap_us(rng_);
+  next_hot_ = hot_process_.silent() ? kNever : origin + hot_process_.gap_us(rng_);
   if (spec_.leak_rate_hz > 0) {
     std::uniform_real_distribution<double> phase(0.0, 1e6 / spec_.leak_rate_hz);
     std::vector<Pending> first(shot_rate_.size());
@@ -127,16 +125,16 @@ bool NoiseInjector::next_before(double until, Event& e) {
     if (!(t < until)) return false;
     std::uint32_t pixel;
     if (t == next_shot_) {
-      pixel = shot_pixel_(rng_);
+      pixel = static_cast<std::uint32_t>(shot_.pixel(rng_));
       e.p = static_cast<std::uint8_t>(std::bernoulli_distribution(0.5)(rng_));
       ++(e.p ? counts_.shot_on : counts_.shot_off);
-      next_shot_ += next_gap_us(shot_total_hz_);
+      next_shot_ += shot_.gap_us(rng_);
     } else if (t == next_hot_) {
-      const std::size_t i = hot_rate_.empty() ? std::uniform_int_distribution<std::size_t>(0, hot_.size() - 1)(rng_) : hot_pick_(rng_);
+      const std::size_t i = hot_process_.pixel(rng_);
       pixel = hot_[i];
       e.p = hot_polarity_.empty() ? static_cast<std::uint8_t>(std::bernoulli_distribution(0.5)(rng_)) : static_cast<std::uint8_t>(hot_polarity_[i]);
       ++counts_.hot;
-      next_hot_ += next_gap_us(hot_total_hz_);
+      next_hot_ += hot_process_.gap_us(rng_);
     } else if (t == leak_t) {
       Pending leak = leaks_.top();
       leaks_.pop();

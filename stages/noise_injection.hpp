@@ -19,6 +19,8 @@
 
 #include <evdenoise/event.hpp>
 
+#include "stages/pixel_poisson.hpp"
+
 namespace evd {
 
 struct NoiseSpec {
@@ -77,7 +79,6 @@ class NoiseInjector {
     friend bool operator>(const Pending& a, const Pending& b) { return a.t_us != b.t_us ? a.t_us > b.t_us : a.pixel > b.pixel; }
   };
   void start(std::int64_t t0);
-  double next_gap_us(double rate_hz) { return std::exponential_distribution<double>(rate_hz)(rng_) * 1e6; }
   double next_leak_period_us();
   // The next noise event strictly before `until` (microseconds), if any.
   bool next_before(double until, Event& e);
@@ -86,13 +87,11 @@ class NoiseInjector {
   NoiseSpec spec_;
   std::mt19937_64 rng_;
   std::vector<double> shot_rate_;
-  std::discrete_distribution<std::uint32_t> shot_pixel_;  // a shot event's pixel, by its rate
-  double shot_total_hz_ = 0;
+  PixelPoisson shot_;  // over all pixels, by their rates
   std::vector<std::uint32_t> hot_;
   std::vector<double> hot_rate_;             // per hot pixel when the rates differ; else empty
-  std::discrete_distribution<std::size_t> hot_pick_;  // a hot event's pixel, by its rate (rates differ)
   std::vector<std::int8_t> hot_polarity_;    // per hot pixel with fixed polarities; else empty
-  double hot_total_hz_ = 0;
+  PixelPoisson hot_process_;  // over the hot pixels (indices into hot_)
   RecordedNoise recorded_;
   double recorded_span_us_ = 0;  // one loop of the recording
   // Each tile of the recorded noise plays the recording looped, shifted by its own offset; the

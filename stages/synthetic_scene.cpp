@@ -1,5 +1,7 @@
 #include "stages/synthetic_scene.hpp"
 
+#include "stages/pixel_poisson.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <numeric>
@@ -63,21 +65,14 @@ void SyntheticScene::add_edge_crossings(std::int64_t from_us, std::int64_t to_us
 }
 
 void SyntheticScene::add_noise(std::int64_t from_us, std::int64_t to_us, EventChunk& out) {
-  const double pixels = static_cast<double>(config_.geometry.width) * config_.geometry.height;
-  const double mean = config_.shot_noise_hz_per_pixel * pixels * static_cast<double>(to_us - from_us) * 1e-6;
-  if (mean <= 0) return;
-  std::poisson_distribution<int> count(mean);
-  std::uniform_int_distribution<int> xd(0, config_.geometry.width - 1), yd(0, config_.geometry.height - 1), pd(0, 1);
-  std::uniform_int_distribution<std::int64_t> td(from_us, to_us - 1);
-  for (int n = count(rng_); n > 0; --n) {
-    Event e;
-    e.t = td(rng_);
-    e.x = static_cast<std::int16_t>(xd(rng_));
-    e.y = static_cast<std::int16_t>(yd(rng_));
-    e.p = static_cast<std::uint8_t>(pd(rng_));
-    out.events.push_back(e);
-    out.labels.push_back(kNoise);
-  }
+  const Geometry& g = config_.geometry;
+  if (to_us <= from_us) return;
+  const auto pixels = static_cast<std::size_t>(g.width) * static_cast<std::size_t>(g.height);
+  PixelPoisson(pixels, config_.shot_noise_hz_per_pixel)
+      .append_window(static_cast<double>(from_us), static_cast<double>(to_us), g.width, rng_, [&](const Event& e) {
+        out.events.push_back(e);
+        out.labels.push_back(kNoise);
+      });
 }
 
 }  // namespace evd

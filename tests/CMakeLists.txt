@@ -21,6 +21,7 @@ add_executable(evdenoise_tests
   model/noise_calibration_test.cpp
   stages/index_test.cpp
   stages/noise_injection_test.cpp
+  stages/pixel_poisson_test.cpp
   stages/dvs_simulator_test.cpp
   stages/kogtl_test.cpp
   stages/graph_sampling_test.cpp
