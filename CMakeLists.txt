@@ -8,7 +8,7 @@ option(EVD_BUILD_EXAMPLES   "Build the programs in examples/"               ON)
 option(EVD_BUILD_FUZZERS    "Build the libFuzzer targets (needs clang)"     OFF)
 option(EVD_BUILD_PYTHON     "Build the Python module evdenoise (pybind11)"   ON)
 option(EVD_WITH_TORCH       "Build the trainer (evdenoise-train, run by evdenoise train) when libtorch is found" ON)
-set(EVD_ARCH "native" CACHE STRING "-march= for every target ('' for the compiler's default, portable binaries)")
+set(EVD_ARCH "" CACHE STRING "-march= for every target: '' (the compiler's default) gives portable binaries, whose model picks AVX-512 or AVX2 at run time; 'native' this CPU's")
 set(EVD_SANITIZE "" CACHE STRING "Sanitizers for every target: '', 'address,undefined' or 'thread'")
 
 set(CMAKE_CXX_STANDARD 20)
@@ -26,7 +26,6 @@ endif()
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 if(EVD_ARCH)
-  # The model's arithmetic runs across the batch in SIMD lanes: the wider the better.
   add_compile_options(-march=${EVD_ARCH})
 endif()
 if(EVD_BUILD_FUZZERS)
@@ -79,6 +78,14 @@ set(OpenCV_IMGPROC_LIBRARIES ${OpenCV_IMGPROC_LIBRARY} ${OpenCV_CORE_LIBRARY})
 # The library a program embeds (evdenoise::evdenoise: events, readers and writers, the filters,
 # the model's inference, the pipeline; no OpenCV, cairo or libtorch) and the lab on top of it
 # (evdenoise::lab: pictures, charts, labelled data, graph samples, evaluation) ---------------------
+# The model's forward pass is compiled once per x86-64 level and picks the widest the CPU has
+# (model/forward_pass.hpp). The sanitizer builds check the code, the same for every level: one
+# copy there.
+if(EVD_SANITIZE)
+  set(EVD_FORWARD_VARIANTS baseline)
+else()
+  set(EVD_FORWARD_VARIANTS baseline avx2 avx512)
+endif()
 add_subdirectory(io)
 add_subdirectory(model)
 add_subdirectory(stages)

@@ -12,6 +12,9 @@ foreach(module io model stages pipeline)
   list(APPEND EVD_CORE_OBJECTS $<TARGET_OBJECTS:evdenoise_${module}>)
   list(APPEND EVD_PUBLIC_INCLUDE_DIRS $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/${module}/include>)
 endforeach()
+foreach(variant ${EVD_FORWARD_VARIANTS})  # the model's forward pass, one object per instruction set
+  list(APPEND EVD_CORE_OBJECTS $<TARGET_OBJECTS:evdenoise_forward_${variant}>)
+endforeach()
 
 add_library(evdenoise_shared SHARED ${EVD_CORE_OBJECTS})
 # The core's archives add nothing the objects lack; linked for their own dependencies (oneTBB,

@@ -1,5 +1,5 @@
 # model/: the GNN-Transformer (Eigen) and its safetensors weights.
-add_library(evdenoise_model STATIC safetensors.cpp gnn_transformer.cpp noise_calibration.cpp operating_point.cpp stream_inputs.cpp metadata.cpp)
+add_library(evdenoise_model STATIC safetensors.cpp gnn_transformer.cpp forward_dispatch.cpp noise_calibration.cpp operating_point.cpp stream_inputs.cpp metadata.cpp)
 target_include_directories(evdenoise_model PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(evdenoise_model PUBLIC Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json)
 # -fno-math-errno lets sqrt vectorise; no other fast-math: results must stay reproducible.
@@ -10,6 +10,28 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   target_compile_options(evdenoise_model PRIVATE -Wno-maybe-uninitialized -Wno-uninitialized)
 endif()
 set_target_properties(evdenoise_model PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+# The forward pass, once per x86-64 level, each copy in a namespace of its own and with Eigen's
+# renamed to match (forward_pass.hpp says why); forward_dispatch.cpp runs the widest the CPU has.
+# EVD_FORWARD_VARIANTS (the top level's) lists them.
+set(EVD_FORWARD_MARCH_baseline x86-64)
+set(EVD_FORWARD_MARCH_avx2 x86-64-v3)
+set(EVD_FORWARD_MARCH_avx512 x86-64-v4)
+foreach(variant ${EVD_FORWARD_VARIANTS})
+  add_library(evdenoise_forward_${variant} OBJECT forward_pass.cpp)
+  target_compile_definitions(evdenoise_forward_${variant} PRIVATE EVD_FORWARD_NS=forward_${variant} Eigen=Eigen_${variant})
+  # After the project's -march, which it overrides for this copy.
+  target_compile_options(evdenoise_forward_${variant} PRIVATE -march=${EVD_FORWARD_MARCH_${variant}} -mtune=generic -fno-math-errno)
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    target_compile_options(evdenoise_forward_${variant} PRIVATE -Wno-maybe-uninitialized -Wno-uninitialized)
+  endif()
+  target_include_directories(evdenoise_forward_${variant} PRIVATE ${PROJECT_SOURCE_DIR})
+  target_link_libraries(evdenoise_forward_${variant} PRIVATE Eigen3::Eigen)
+  set_target_properties(evdenoise_forward_${variant} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  target_sources(evdenoise_model PRIVATE $<TARGET_OBJECTS:evdenoise_forward_${variant}>)
+  string(TOUPPER ${variant} VARIANT)
+  target_compile_definitions(evdenoise_model PRIVATE EVD_FORWARD_${VARIANT}=1)
+endforeach()
 
 # The libtorch twin of the model, for training and as the Eigen model's oracle (optional).
 if(Torch_FOUND)

@@ -1,5 +1,6 @@
 #include "model/gnn_transformer.hpp"
 
+#include <Eigen/Core>
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -150,8 +151,6 @@ void GnnTransformer::build_from_tensors(const std::string& origin) {
     if (std::find(std::begin(kSpecKeys), std::end(kSpecKeys), key) == std::end(kSpecKeys) && !listed(calibration_keys, key) &&
         !listed(operating_keys, key) && !listed(stream_keys, key))
       spec_.extra_metadata[key] = value;
-  support_table_.clear();
-  if (spec_.calibration) support_table_.assign(spec_.calibration->table.begin(), spec_.calibration->table.end());
 
   const auto expected = expected_tensors(spec_);
   for (const auto& [name, shape] : expected) {
@@ -179,8 +178,16 @@ void GnnTransformer::build_from_tensors(const std::string& origin) {
     const Tensor& t = tensors_.tensors.at(name);
     return Eigen::Map<const Eigen::VectorXf>(t.data.data(), t.shape[0]).eval();
   };
-  const auto linear = [&](const std::string& name) { return Affine{matrix(name + ".weight"), vector(name + ".bias")}; };
-  const auto norm = [&](const std::string& name) { return Norm{vector(name + ".weight"), vector(name + ".bias")}; };
+  const auto plain = [](const Eigen::MatrixXf& w, const Eigen::VectorXf& b) {  // column-major, as the forward pass reads it
+    return forward::Affine{std::vector<float>(w.data(), w.data() + w.size()), std::vector<float>(b.data(), b.data() + b.size()),
+                           static_cast<int>(w.rows()), static_cast<int>(w.cols())};
+  };
+  const auto linear = [&](const std::string& name) { return plain(matrix(name + ".weight"), vector(name + ".bias")); };
+  const auto norm = [&](const std::string& name) {
+    const Tensor& g = tensors_.tensors.at(name + ".weight");
+    const Tensor& b = tensors_.tensors.at(name + ".bias");
+    return forward::Norm{g.data, b.data};
+  };
   // With sequences of length 1 the attention weights are exactly 1: the block is its value
   // projection followed by its output projection, folded here into one affine map.
   const auto attention = [&](const std::string& name) {
@@ -189,35 +196,50 @@ void GnnTransformer::build_from_tensors(const std::string& origin) {
     const Eigen::Index k = in.cols();
     const Eigen::MatrixXf wv = in.bottomRows(k);
     const Eigen::VectorXf bv = in_b.tail(k);
-    const Affine out = linear(name + ".out_proj");
-    return Affine{out.w * wv, out.w * bv + out.b};
+    const Eigen::MatrixXf out_w = matrix(name + ".out_proj.weight");
+    const Eigen::VectorXf out_b = vector(name + ".out_proj.bias");
+    return plain(out_w * wv, out_w * bv + out_b);
   };
-  eventconv_ = linear("eventconv.linear");
-  classifier_ = linear("classifier");
+  forward::Weights& w = weights_;
+  w = forward::Weights{};
+  w.quantities = spec_.quantities;
+  w.polarity = spec_.polarity;
+  w.width = spec_.width();
+  w.n_max = spec_.N_max;
+  w.eventconv = linear("eventconv.linear");
+  w.classifier = linear("classifier");
+  if (spec_.calibration) {
+    w.calibrated = true;
+    for (std::size_t i = 0; i < 4; ++i) w.calibration_w[i] = static_cast<float>(spec_.calibration->w[i]);
+    w.rate_offset_hz = static_cast<float>(NoiseCalibration::kRateOffsetHz);
+    w.calibration_windows = spec_.calibration->support.windows();
+    w.support_row = 2 * static_cast<std::size_t>(spec_.calibration->support.max_count() + 1);
+    w.support_table.assign(spec_.calibration->table.begin(), spec_.calibration->table.end());
+  }
   if (spec_.stream_inputs) {
-    stream1_ = linear("stream_inputs.linear1");
-    stream2_ = linear("stream_inputs.linear2");
+    w.stream_inputs = true;
+    w.stream1 = linear("stream_inputs.linear1");
+    w.stream2 = linear("stream_inputs.linear2");
     for (int c = 0; c < 256; ++c) {
-      log_count_plus_one_[static_cast<std::size_t>(c)] = std::log(static_cast<float>(c) + 1.f);
-      log_count_plus_half_[static_cast<std::size_t>(c)] = std::log(static_cast<float>(c) + 0.5f);
+      w.log_count_plus_one[static_cast<std::size_t>(c)] = std::log(static_cast<float>(c) + 1.f);
+      w.log_count_plus_half[static_cast<std::size_t>(c)] = std::log(static_cast<float>(c) + 0.5f);
     }
     const SupportCountParams& support = spec_.stream_inputs->measures.support;
-    chance_per_rate_.clear();
-    for (const auto w : support.windows_us) chance_per_rate_.push_back(0.5f * static_cast<float>(support.max_count()) * static_cast<float>(w) * 1e-6f);
+    w.stream_windows = support.windows();
+    for (const auto window : support.windows_us)
+      w.chance_per_rate.push_back(0.5f * static_cast<float>(support.max_count()) * static_cast<float>(window) * 1e-6f);
   }
-  encoder_.clear();
-  decoder_.clear();
   if (spec_.layers == 0) return;
-  target_ = linear("target");
+  w.target = linear("target");
   for (int i = 0; i < spec_.layers; ++i) {
     const std::string e = prefix_of(i, "encoder");
-    encoder_.push_back({attention(e + "self_attn"), linear(e + "linear1"), linear(e + "linear2"), norm(e + "norm1"), norm(e + "norm2")});
+    w.encoder.push_back({attention(e + "self_attn"), linear(e + "linear1"), linear(e + "linear2"), norm(e + "norm1"), norm(e + "norm2")});
     const std::string d = prefix_of(i, "decoder");
-    decoder_.push_back({attention(d + "self_attn"), attention(d + "multihead_attn"), linear(d + "linear1"), linear(d + "linear2"),
-                        norm(d + "norm1"), norm(d + "norm2"), norm(d + "norm3")});
+    w.decoder.push_back({attention(d + "self_attn"), attention(d + "multihead_attn"), linear(d + "linear1"), linear(d + "linear2"),
+                         norm(d + "norm1"), norm(d + "norm2"), norm(d + "norm3")});
   }
-  encoder_norm_ = norm("transformer.encoder.norm");
-  decoder_norm_ = norm("transformer.decoder.norm");
+  w.encoder_norm = norm("transformer.encoder.norm");
+  w.decoder_norm = norm("transformer.decoder.norm");
 }
 
 GnnTransformer GnnTransformer::random(const ModelSpec& spec, std::uint64_t seed) {
@@ -273,251 +295,6 @@ GnnTransformer GnnTransformer::with_operating_point(const std::optional<Operatin
   return from_tensors(file, operating_point ? "model with an adaptive operating point" : "model with a fixed threshold");
 }
 
-// The forward pass runs on tiles of GraphBatch::kTile events: one fixed-size Eigen array per
-// feature, so a whole tile's activations stay in vector registers from the node features to the
-// logits, and every lane runs the same instructions (no scalar tail): an event's score does not
-// depend on its neighbours in the batch. The number of quantities is a template parameter so
-// that the small matrix products unroll completely.
-namespace {
-
-using Lane = Eigen::Array<float, GraphBatch::kTile, 1>;
-template <int K>
-using Tile = std::array<Lane, K>;
-
-template <int In, int Out, typename W, typename B>
-EIGEN_STRONG_INLINE void affine(const W& w, const B& b, const Tile<In>& x, Tile<Out>& y) {
-  for (int i = 0; i < Out; ++i) {
-    Lane acc = Lane::Constant(b[i]);
-    for (int j = 0; j < In; ++j) acc += w(i, j) * x[static_cast<std::size_t>(j)];
-    y[static_cast<std::size_t>(i)] = acc;
-  }
-}
-
-// LayerNorm over the K features of each event (eps 1e-5, biased variance, as PyTorch).
-template <int K, typename G>
-EIGEN_STRONG_INLINE void layer_norm(const G& gamma, const G& beta, Tile<K>& x) {
-  constexpr float inv_k = 1.f / static_cast<float>(K);  // a multiply: divisions are slow
-  Lane mean = x[0];
-  for (int j = 1; j < K; ++j) mean += x[static_cast<std::size_t>(j)];
-  mean *= inv_k;
-  Lane var = Lane::Zero();
-  for (auto& v : x) {
-    v -= mean;
-    var += v.square();
-  }
-  const Lane inv = (var * inv_k + 1e-5f).rsqrt();
-  for (int j = 0; j < K; ++j) x[static_cast<std::size_t>(j)] = x[static_cast<std::size_t>(j)] * inv * gamma[j] + beta[j];
-}
-
-EIGEN_STRONG_INLINE Lane sigmoid(const Lane& z) { return 1.f / (1.f + (-z).exp()); }
-
-}  // namespace
-
-template <int Q, bool P, int E>
-// flatten: GCC leaves the layer helpers out of line otherwise, and their calls cost a third.
-__attribute__((flatten)) void GnnTransformer::score_tiles(const GraphBatch& batch, float* p_real, Trace* trace, bool as_logit) const {
-  constexpr int K = Q + (P ? 1 : 0);  // quantities per node; E: the width of h and the transformer
-  const std::size_t stride = batch.capacity;
-  const int n_max = batch.max_nodes;
-  const auto load = [&](const std::vector<float>& f, int node, std::size_t first) {
-    return Lane(Eigen::Map<const Lane>(f.data() + static_cast<std::size_t>(node) * stride + first));
-  };
-  for (std::size_t first = 0; first < batch.size; first += GraphBatch::kTile) {
-    // Node counts; padding lanes count one node, so that nothing divides by zero.
-    Lane n;
-    for (std::size_t e = 0; e < GraphBatch::kTile; ++e) n[static_cast<Eigen::Index>(e)] = std::max<float>(1.f, batch.nodes[first + e]);
-    const Lane inv_sqrt_n = n.rsqrt();
-    const Lane x0 = load(batch.fx, 0, first), y0 = load(batch.fy, 0, first), t0 = load(batch.ft, 0, first);
-    [[maybe_unused]] const Lane p0 = P ? load(batch.fp, 0, first) : Lane::Zero();
-    Lane spread_x, spread_y, spread_t;  // |node 0 - mean| / sqrt(N), the 6Q/7Q quantities
-    if constexpr (Q >= 6) {
-      Lane mx = Lane::Zero(), my = Lane::Zero(), mt = Lane::Zero();
-      for (int j = 0; j < n_max; ++j) {
-        const Lane mask = (n > static_cast<float>(j)).template cast<float>();
-        mx += mask * load(batch.fx, j, first);
-        my += mask * load(batch.fy, j, first);
-        mt += mask * load(batch.ft, j, first);
-      }
-      spread_x = (x0 - mx / n).abs() * inv_sqrt_n;
-      spread_y = (y0 - my / n).abs() * inv_sqrt_n;
-      spread_t = (t0 - mt / n).abs() * inv_sqrt_n;
-    }
-    // EventConv: h = (1/N_max) sum over the graph's nodes of sigmoid(A q_j + a).
-    Tile<E> h;
-    h.fill(Lane::Zero());
-    Tile<K> q;
-    Tile<E> z;
-    for (int j = 0; j < n_max; ++j) {
-      const Lane mask = (n > static_cast<float>(j)).template cast<float>();
-      if (j > 0 && (mask == 0.f).all()) break;  // adding the masked zeros would change nothing
-      const Lane dx = load(batch.fx, j, first) - x0, dy = load(batch.fy, j, first) - y0, dt = load(batch.ft, j, first) - t0;
-      q[0] = dx;
-      q[1] = dy;
-      q[2] = dt;
-      if constexpr (Q == 4) q[3] = (dx.square() + dy.square() + dt.square()).sqrt();
-      if constexpr (Q >= 6) {
-        q[3] = spread_x;
-        q[4] = spread_y;
-        q[5] = spread_t;
-      }
-      if constexpr (Q == 7) q[6] = (dx.square() + dy.square() + dt.square()).sqrt();
-      if constexpr (P) q[Q] = 1.f - (load(batch.fp, j, first) - p0).abs();  // 1: the event's polarity
-      affine<K, E>(eventconv_.w, eventconv_.b, q, z);
-      for (int i = 0; i < E; ++i) h[static_cast<std::size_t>(i)] += mask * sigmoid(z[static_cast<std::size_t>(i)]);
-    }
-    const float inv_n_max = 1.f / static_cast<float>(spec_.N_max);
-    for (auto& v : h) v *= inv_n_max;
-    const std::size_t valid = std::min(GraphBatch::kTile, batch.size - first);
-    if (trace)
-      for (std::size_t e = 0; e < valid; ++e)
-        for (int i = 0; i < E; ++i) trace->h[(first + e) * E + static_cast<std::size_t>(i)] = h[static_cast<std::size_t>(i)][static_cast<Eigen::Index>(e)];
-
-    // The two sub-blocks of every nn.Transformer layer (norm_first = False):
-    // x = norm(x + f(input)), and x = norm(x + linear2(relu(linear1(x)))).
-    Tile<E> a;
-    const auto add_and_norm = [&](const Affine& f, const Tile<E>& input, const Norm& nm, Tile<E>& x) {
-      affine<E, E>(f.w, f.b, input, a);
-      for (int i = 0; i < E; ++i) x[static_cast<std::size_t>(i)] += a[static_cast<std::size_t>(i)];
-      layer_norm<E>(nm.gamma, nm.beta, x);
-    };
-    const auto feed_forward = [&](const Affine& ff1, const Affine& ff2, const Norm& nm, Tile<E>& x) {
-      Tile<2 * E> wide;
-      affine<E, 2 * E>(ff1.w, ff1.b, x, wide);
-      for (auto& v : wide) v = v.max(0.f);
-      affine<2 * E, E>(ff2.w, ff2.b, wide, a);
-      for (int i = 0; i < E; ++i) x[static_cast<std::size_t>(i)] += a[static_cast<std::size_t>(i)];
-      layer_norm<E>(nm.gamma, nm.beta, x);
-    };
-    Tile<E> out = h;
-    if (spec_.layers > 0) {
-      Tile<E> memory = h;
-      for (const auto& layer : encoder_) {
-        add_and_norm(layer.attention, memory, layer.norm1, memory);
-        feed_forward(layer.ff1, layer.ff2, layer.norm2, memory);
-      }
-      layer_norm<E>(encoder_norm_.gamma, encoder_norm_.beta, memory);
-      affine<E, E>(target_.w, target_.b, h, out);
-      for (const auto& layer : decoder_) {
-        add_and_norm(layer.self_attention, out, layer.norm1, out);
-        add_and_norm(layer.cross_attention, memory, layer.norm2, out);
-        feed_forward(layer.ff1, layer.ff2, layer.norm3, out);
-      }
-      layer_norm<E>(decoder_norm_.gamma, decoder_norm_.beta, out);
-    }
-    Tile<2> logits;
-    affine<E, 2>(classifier_.w, classifier_.b, out, logits);
-    if (spec_.stream_inputs) add_stream_inputs(batch, first, logits);
-    if (trace)
-      for (std::size_t e = 0; e < valid; ++e)
-        for (std::size_t i = 0; i < 2; ++i) trace->logits[2 * (first + e) + i] = logits[i][static_cast<Eigen::Index>(e)];
-    // softmax(logits)[1] = 1 / (1 + exp(l0 - l1))
-    Lane minus_z = logits[0] - logits[1];
-    if (spec_.calibration) {
-      const auto& w = spec_.calibration->w;
-      const Lane l = -minus_z;
-      const Lane u = (Lane(Eigen::Map<const Lane>(batch.noise_rate.data() + first)).max(0.f) + static_cast<float>(NoiseCalibration::kRateOffsetHz)).log();
-      minus_z = -(static_cast<float>(w[0]) * l + static_cast<float>(w[1]) * u + static_cast<float>(w[2]) * l * u + static_cast<float>(w[3]));
-      // The count terms: a table lookup per event and window, a gather that lanes cannot share.
-      const std::size_t windows = spec_.calibration->support.windows();
-      if (windows > 0) {
-        const std::size_t row = 2 * static_cast<std::size_t>(spec_.calibration->support.max_count() + 1);
-        for (std::size_t d = 0; d < windows; ++d) {
-          const std::uint8_t* counts = batch.support_counts.data() + d * batch.capacity + first;
-          const float* table = support_table_.data() + d * row;
-          for (std::size_t e = 0; e < GraphBatch::kTile; ++e) {
-            const auto i = static_cast<Eigen::Index>(e);
-            const float* entry = table + 2 * std::min<std::size_t>(counts[e], row / 2 - 1);
-            minus_z[i] -= entry[0] + entry[1] * u[i];
-          }
-        }
-      }
-    }
-    const Lane p = as_logit ? Lane(-minus_z) : Lane(1.f / (1.f + minus_z.exp()));
-    for (std::size_t e = 0; e < valid; ++e) p_real[first + e] = p[static_cast<Eigen::Index>(e)];
-  }
-}
-
-// The stream inputs' contribution to the logits of one tile: their features through two ReLU
-// layers, into the classifier's columns after the transformer's.
-namespace {
-
-// y = relu(W x + b) for 16 events at a time; H outputs, or any number with H = 0.
-template <int H>
-EIGEN_STRONG_INLINE void dense_relu_tiles(const Eigen::MatrixXf& w, const Eigen::VectorXf& b, const Lane* x, Lane* y) {
-  if constexpr (H > 0) {
-    // A fixed width: the H sums in vector registers for the whole pass over the inputs (an array
-    // of Eigen lanes stays in memory, and each multiply-add then waits on a store).
-    using V = float __attribute__((vector_size(4 * GraphBatch::kTile)));
-    static_assert(sizeof(V) == sizeof(Lane));
-    V acc[H];
-#pragma GCC unroll 64
-    for (int i = 0; i < H; ++i) acc[i] = V{} + b[i];
-    for (Eigen::Index j = 0; j < w.cols(); ++j) {
-      const float* column = w.data() + j * H;
-      V xj;
-      std::memcpy(&xj, x[j].data(), sizeof(V));
-#pragma GCC unroll 64
-      for (int i = 0; i < H; ++i) acc[i] += column[i] * xj;
-    }
-#pragma GCC unroll 64
-    for (int i = 0; i < H; ++i) {
-      const V r = acc[i] > 0.f ? acc[i] : V{};
-      std::memcpy(y[i].data(), &r, sizeof(V));
-    }
-  } else {
-    for (Eigen::Index i = 0; i < w.rows(); ++i) y[i] = Lane::Constant(b[i]);
-    for (Eigen::Index j = 0; j < w.cols(); ++j) {
-      const float* column = w.data() + j * w.rows();
-      for (Eigen::Index i = 0; i < w.rows(); ++i) y[i] += column[i] * x[j];
-    }
-    for (Eigen::Index i = 0; i < w.rows(); ++i) y[i] = y[i].max(0.f);
-  }
-}
-
-}  // namespace
-
-void GnnTransformer::add_stream_inputs(const GraphBatch& batch, std::size_t first, std::array<Eigen::Array<float, GraphBatch::kTile, 1>, 2>& logits) const {
-  using L = Eigen::Array<float, GraphBatch::kTile, 1>;
-  using Counts = Eigen::Array<std::uint8_t, GraphBatch::kTile, 1>;
-  const StreamInputSpec& in = *spec_.stream_inputs;
-  const auto lane = [&](const std::vector<float>& v) -> L { return L(Eigen::Map<const L>(v.data() + first)).max(0.f); };
-  // stream_features() computed with fewer logarithms, the same numbers up to rounding (the parity
-  // tests hold it to libtorch's): a count's ln(1 + c) and ln(c + 0.5) come from tables, so that
-  // only ln(lambda + 0.5) is left per window. Fixed arrays on the stack: this runs once per 16
-  // events, where an allocation would cost more than the arithmetic.
-  const std::size_t D = in.measures.support.windows();
-  std::array<L, StreamInputSpec::kMaxFeatures> x;
-  const L rate = lane(batch.noise_rate);
-  x[0] = (rate + 0.1f).log();
-  x[1] = (lane(batch.event_rate) + 0.1f).log();
-  for (std::size_t d = 0; d < D; ++d) {
-    const Counts c = Eigen::Map<const Counts>(batch.support_counts.data() + d * batch.capacity + first);
-    for (Eigen::Index e = 0; e < static_cast<Eigen::Index>(GraphBatch::kTile); ++e) {
-      x[2 + d][e] = log_count_plus_one_[c[e]];
-      x[2 + D + d][e] = log_count_plus_half_[c[e]];
-    }
-    x[2 + D + d] -= (rate * chance_per_rate_[d] + 0.5f).log();
-  }
-  x[2 + 2 * D] = (lane(batch.activity_own) + 1.f).log();
-  x[3 + 2 * D] = x[2 + 2 * D] - (lane(batch.activity_around) + 1.f).log();
-  std::array<L, StreamInputSpec::kMaxHidden> first_layer, second_layer;
-  // Input by input across all outputs (each column of the column-major weights read in order),
-  // at a width known at compile time where it can be.
-  const auto layer = [&](const Affine& f, const L* input, L* y) {
-    switch (f.w.rows()) {
-      case 8: return dense_relu_tiles<8>(f.w, f.b, input, y);
-      case 16: return dense_relu_tiles<16>(f.w, f.b, input, y);
-      case 32: return dense_relu_tiles<32>(f.w, f.b, input, y);
-      default: return dense_relu_tiles<0>(f.w, f.b, input, y);
-    }
-  };
-  layer(stream1_, x.data(), first_layer.data());
-  layer(stream2_, first_layer.data(), second_layer.data());
-  const Eigen::Index hidden = stream2_.w.rows(), width = classifier_.w.cols() - hidden;
-  for (std::size_t k = 0; k < 2; ++k)
-    for (Eigen::Index h = 0; h < hidden; ++h) logits[k] += classifier_.w(static_cast<Eigen::Index>(k), width + h) * second_layer[static_cast<std::size_t>(h)];
-}
-
 void GnnTransformer::score(const GraphBatch& batch, float* p_real, Trace* trace, bool as_logit) const {
   if (batch.size == 0) return;
   if (batch.capacity % GraphBatch::kTile != 0 || batch.max_nodes != spec_.N_max)
@@ -528,30 +305,13 @@ void GnnTransformer::score(const GraphBatch& batch, float* p_real, Trace* trace,
   if (spec_.calibration && batch.support_windows != spec_.calibration->support.windows() && !spec_.stream_inputs)
     throw std::invalid_argument("score: a batch with " + std::to_string(batch.support_windows) + " support counts per event for a model calibrated with " +
                                 std::to_string(spec_.calibration->support.windows()));
+  forward::TraceOut out;
   if (trace) {
     trace->h.resize(batch.size * static_cast<std::size_t>(spec_.width()));
     trace->logits.resize(2 * batch.size);
+    out = {trace->h.data(), trace->logits.data()};
   }
-  switch (spec_.embedding) {
-    case 16: return score_with_width<16>(batch, p_real, trace, as_logit);
-    case 32: return score_with_width<32>(batch, p_real, trace, as_logit);
-    default: return score_with_width<0>(batch, p_real, trace, as_logit);
-  }
-}
-
-template <int E>
-void GnnTransformer::score_with_width(const GraphBatch& batch, float* p_real, Trace* trace, bool as_logit) const {
-  // E = 0: the paper's width, k, which depends on the subset.
-  switch (spec_.quantities * 2 + (spec_.polarity ? 1 : 0)) {
-    case 6: return score_tiles<3, false, E ? E : 3>(batch, p_real, trace, as_logit);
-    case 7: return score_tiles<3, true, E ? E : 4>(batch, p_real, trace, as_logit);
-    case 8: return score_tiles<4, false, E ? E : 4>(batch, p_real, trace, as_logit);
-    case 9: return score_tiles<4, true, E ? E : 5>(batch, p_real, trace, as_logit);
-    case 12: return score_tiles<6, false, E ? E : 6>(batch, p_real, trace, as_logit);
-    case 13: return score_tiles<6, true, E ? E : 7>(batch, p_real, trace, as_logit);
-    case 14: return score_tiles<7, false, E ? E : 7>(batch, p_real, trace, as_logit);
-    default: return score_tiles<7, true, E ? E : 8>(batch, p_real, trace, as_logit);
-  }
+  forward::chosen_instruction_set().score(weights_, batch, p_real, out, as_logit);
 }
 
 }  // namespace evd

@@ -3,12 +3,12 @@
 // Cases I-IV), and a two-class classifier (SYSTEM.md, The model).
 //
 // Promises: score() computes p(real) for every event of a batch with the batch as the vector
-// dimension; an event's score depends only on its own graph, bit for bit, whatever the batch
-// size or the event's position in it. Weights come from a safetensors file with PyTorch
+// dimension, in the widest instruction set the CPU has (model/forward_pass.hpp); an event's score
+// depends only on its own graph, bit for bit, whatever the batch size or the event's position in
+// it. Weights come from a safetensors file with PyTorch
 // state_dict names, validated on load.
 #pragma once
 
-#include <Eigen/Core>
 #include <array>
 #include <cstdint>
 #include <map>
@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "model/forward_pass.hpp"
 #include "model/graph_batch.hpp"
 #include "model/measure_spec.hpp"
 #include "model/noise_calibration.hpp"
@@ -75,6 +76,7 @@ class GnnTransformer {
 
   const ModelSpec& spec() const { return spec_; }
   const TensorFile& tensors() const { return tensors_; }
+  const forward::Weights& weights() const { return weights_; }  // as the forward pass reads them
 
   // Intermediate values of score(), for tests: per event, width() values of h then 2 logits.
   struct Trace {
@@ -85,38 +87,11 @@ class GnnTransformer {
   void score(const GraphBatch& batch, float* p_real, Trace* trace = nullptr, bool as_logit = false) const;
 
  private:
-  struct Affine {
-    Eigen::MatrixXf w;
-    Eigen::VectorXf b;
-  };
-  struct Norm {
-    Eigen::VectorXf gamma, beta;
-  };
-  struct EncoderLayer {
-    Affine attention, ff1, ff2;  // attention: out_proj folded onto the value projection
-    Norm norm1, norm2;
-  };
-  struct DecoderLayer {
-    Affine self_attention, cross_attention, ff1, ff2;
-    Norm norm1, norm2, norm3;
-  };
   void build_from_tensors(const std::string& origin);
-  template <int E>
-  void score_with_width(const GraphBatch& batch, float* p_real, Trace* trace, bool as_logit) const;
-  template <int Q, bool P, int E>
-  void score_tiles(const GraphBatch& batch, float* p_real, Trace* trace, bool as_logit) const;
-  void add_stream_inputs(const GraphBatch& batch, std::size_t first, std::array<Eigen::Array<float, GraphBatch::kTile, 1>, 2>& logits) const;
 
   ModelSpec spec_;
   TensorFile tensors_;
-  Affine eventconv_, target_, classifier_;
-  Affine stream1_, stream2_;  // the stream inputs' layers, when the model has them
-  std::array<float, 256> log_count_plus_one_{}, log_count_plus_half_{};  // ln(1 + c), ln(c + 0.5) of a support count
-  std::vector<float> chance_per_rate_;  // lambda_d / r per window
-  std::vector<EncoderLayer> encoder_;
-  std::vector<DecoderLayer> decoder_;
-  Norm encoder_norm_, decoder_norm_;
-  std::vector<float> support_table_;  // the calibration's count terms in float, as score() adds them
+  forward::Weights weights_;  // what the forward pass reads, built from tensors_
 };
 
 // The tensor names and shapes a model of `spec` has, in PyTorch state_dict naming.

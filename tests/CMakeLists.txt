@@ -22,6 +22,7 @@ add_executable(evdenoise_tests
   stages/index_test.cpp
   stages/noise_injection_test.cpp
   stages/pixel_poisson_test.cpp
+  model/forward_pass_test.cpp
   stages/dvs_simulator_test.cpp
   stages/kogtl_test.cpp
   stages/graph_sampling_test.cpp
@@ -47,6 +48,12 @@ target_compile_definitions(evdenoise_tests PRIVATE
   EVD_BINARY_DIR="${PROJECT_BINARY_DIR}"
   EVD_CXX_COMPILER="${CMAKE_CXX_COMPILER}"
   EVD_SANITIZE="${EVD_SANITIZE}")
+# The forward pass's per-instruction-set objects, whose symbols a test reads.
+set(EVD_FORWARD_OBJECT_FILES)
+foreach(variant ${EVD_FORWARD_VARIANTS})
+  list(APPEND EVD_FORWARD_OBJECT_FILES $<TARGET_OBJECTS:evdenoise_forward_${variant}>)
+endforeach()
+target_compile_definitions(evdenoise_tests PRIVATE "EVD_FORWARD_OBJECTS=\"$<JOIN:${EVD_FORWARD_OBJECT_FILES},|>\"")
 if(EVD_BUILD_EXAMPLES)
   # What an embedding program links: the example that denoises a file, built against evdenoise::evdenoise.
   target_compile_definitions(evdenoise_tests PRIVATE EVD_EMBEDDING_EXAMPLE_PATH="$<TARGET_FILE:denoise_file>")

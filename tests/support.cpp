@@ -111,4 +111,28 @@ GraphSamples two_tag_samples() {
   return s;
 }
 
+GraphBatch random_graph_batch(int n_max, std::size_t n, std::uint64_t seed, std::size_t windows, int max_count) {
+  std::mt19937_64 rng(seed), stream_rng(seed + 1);
+  std::uniform_real_distribution<float> f(0.05f, 0.95f), rate(0.f, 40.f);
+  std::uniform_int_distribution<int> nodes(1, n_max), count(0, max_count);
+  GraphBatch b;
+  b.reset(n_max, n, windows);
+  b.size = n;
+  for (std::size_t e = 0; e < n; ++e) {
+    b.nodes[e] = static_cast<std::uint8_t>(nodes(rng));
+    b.noise_rate[e] = rate(rng);
+    b.event_rate[e] = rate(stream_rng);
+    b.activity_own[e] = rate(stream_rng);
+    b.activity_around[e] = rate(stream_rng);
+    for (std::size_t d = 0; d < windows; ++d) b.support_counts[d * b.capacity + e] = static_cast<std::uint8_t>(count(rng));
+    for (int j = 0; j < b.nodes[e]; ++j) {
+      b.x(j, e) = f(rng);
+      b.y(j, e) = f(rng);
+      b.t(j, e) = f(rng);
+      b.p(j, e) = static_cast<float>(rng() & 1);
+    }
+  }
+  return b;
+}
+
 }  // namespace evd::test

@@ -9,6 +9,7 @@
 
 #include <evdenoise/event.hpp>
 #include "io/graph_dataset.hpp"
+#include "model/graph_batch.hpp"
 #include <evdenoise/writer.hpp>
 
 namespace evd::test {
@@ -36,6 +37,11 @@ GraphSamples two_tag_samples();
 // `n` events in time order covering the whole geometry, corners and last row/column included,
 // starting at `t0` µs, with labels when asked.
 EventChunk random_stream(const Geometry& g, std::size_t n, std::int64_t t0, std::uint64_t seed, bool labels);
+
+// A batch of `n` random graphs of up to n_max nodes for the model: features in (0.05, 0.95),
+// noise rates to 40 Hz, `windows` support counts per event up to max_count, and the stream
+// inputs' rates and activities from a second generator (the first's draws stay as they were).
+GraphBatch random_graph_batch(int n_max, std::size_t n, std::uint64_t seed, std::size_t windows = 0, int max_count = 0);
 
 std::string read_bytes(const std::string& path);
 // Writes `events` to `path` in the format its extension names; returns the file's bytes.

@@ -13,26 +13,7 @@
 namespace evd {
 namespace {
 
-GraphBatch random_batch(int n_max, std::size_t n, std::uint64_t seed, std::size_t windows = 0, int max_count = 0) {
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<float> f(0.05f, 0.95f), rate(0.f, 40.f);
-  std::uniform_int_distribution<int> nodes(1, n_max), count(0, max_count);
-  GraphBatch b;
-  b.reset(n_max, n, windows);
-  b.size = n;
-  for (std::size_t e = 0; e < n; ++e) {
-    b.nodes[e] = static_cast<std::uint8_t>(nodes(rng));
-    b.noise_rate[e] = rate(rng);
-    for (std::size_t d = 0; d < windows; ++d) b.support_counts[d * b.capacity + e] = static_cast<std::uint8_t>(count(rng));
-    for (int j = 0; j < b.nodes[e]; ++j) {
-      b.x(j, e) = f(rng);
-      b.y(j, e) = f(rng);
-      b.t(j, e) = f(rng);
-      b.p(j, e) = static_cast<float>(rng() & 1);
-    }
-  }
-  return b;
-}
+using test::random_graph_batch;
 
 TEST(NoiseCalibration, TheFitRecoversTheWeightsThatMadeTheData) {
   const std::array<double, 4> truth{0.8, -0.5, -0.2, 0.3};
@@ -120,7 +101,7 @@ TEST(NoiseCalibration, IdentityLeavesEveryScoreAndTheFormulaHoldsOtherwise) {
   ModelSpec spec;
   spec.polarity = true;
   const GnnTransformer plain = GnnTransformer::random(spec, 3);
-  const GraphBatch batch = random_batch(spec.N_max, 100, 5);
+  const GraphBatch batch = random_graph_batch(spec.N_max, 100, 5);
   std::vector<float> p_plain(batch.size), p_identity(batch.size), p_calibrated(batch.size);
   GnnTransformer::Trace trace;
   plain.score(batch, p_plain.data(), &trace);
@@ -147,7 +128,7 @@ TEST(NoiseCalibration, ScoresAddTheCountTermsOfTheBatch) {
   const GnnTransformer plain = GnnTransformer::random(spec, 3);
   const NoiseCalibration c = count_generator();
   const GnnTransformer calibrated = plain.with_calibration(c);
-  const GraphBatch batch = random_batch(spec.N_max, 100, 6, 2, c.support.max_count());
+  const GraphBatch batch = random_graph_batch(spec.N_max, 100, 6, 2, c.support.max_count());
   std::vector<float> p(batch.size);
   GnnTransformer::Trace trace;
   calibrated.score(batch, p.data(), &trace);
@@ -157,7 +138,7 @@ TEST(NoiseCalibration, ScoresAddTheCountTermsOfTheBatch) {
     EXPECT_NEAR(p[e], 1 / (1 + std::exp(-c.logit(l, batch.noise_rate[e], counts))), 2e-6) << "event " << e;
   }
   // A batch without counts, or with another number of windows, is refused rather than misread.
-  const GraphBatch without = random_batch(spec.N_max, 10, 6);
+  const GraphBatch without = random_graph_batch(spec.N_max, 10, 6);
   EXPECT_THROW(calibrated.score(without, p.data()), std::invalid_argument);
 }
 
