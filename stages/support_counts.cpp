@@ -1,10 +1,64 @@
 #include "stages/support_counts.hpp"
 
 #include <algorithm>
+#include <cstring>
 #include <limits>
 #include <stdexcept>
 
 namespace evd {
+
+namespace {
+
+using Lanes = std::int32_t __attribute__((vector_size(4 * SupportCountParams::kMaxWindows)));
+
+// The square of radius R around `centre`, known at compile time so that it unrolls into loads at
+// fixed offsets from each row. A neighbour fired within window d when its time is after
+// now - window_d (`after`, one lane per window; no age is computed): a broadcast compare and a
+// subtract per neighbour, into two sums so that they do not wait on each other.
+template <int R>
+__attribute__((always_inline)) inline void square_support(const std::int32_t* centre, std::ptrdiff_t stride, const Lanes& after, Lanes& within) {
+  Lanes odd{}, even{};
+#pragma GCC unroll 15
+  for (int dy = -R; dy <= R; ++dy) {
+    const std::int32_t* row = centre + dy * stride;
+#pragma GCC unroll 15
+    for (int dx = -R; dx <= R; ++dx) {
+      if (dx == 0 && dy == 0) continue;
+      if ((dx + R) % 2) odd -= (Lanes{} + row[dx]) > after;  // true is -1 in a vector comparison
+      else even -= (Lanes{} + row[dx]) > after;
+    }
+  }
+  within = odd + even;
+}
+
+
+// Each window's count around the grid cell `centre` at time `now` (relative to the base), the
+// first `windows` of them into `out`. Every window's count at once, one lane each (the unused
+// windows are 0: no time is after now). Lanes across the windows, not across neighbours:
+// auto-vectorisation over the neighbours gathered them and was four times slower. The 16 lanes
+// are one AVX-512 vector, two AVX2 ones or four SSE ones: cloned per instruction set, the widest
+// the CPU has runs (a portable build counted at a third of the speed of a native one). Nothing
+// vector-typed crosses the call, whose ABI would differ between the clones.
+__attribute__((target_clones("avx512f", "avx2", "default"))) void support_at(const std::int32_t* centre, std::ptrdiff_t stride, int radius,
+                                                                             const std::int32_t* windows, std::int32_t now, std::uint8_t* out,
+                                                                             std::size_t count) {
+  Lanes window_lanes;
+  std::memcpy(&window_lanes, windows, sizeof(Lanes));
+  const Lanes after = (Lanes{} + now) - window_lanes;
+  Lanes within;
+  switch (radius) {
+    case 1: square_support<1>(centre, stride, after, within); break;
+    case 2: square_support<2>(centre, stride, after, within); break;
+    case 3: square_support<3>(centre, stride, after, within); break;
+    case 4: square_support<4>(centre, stride, after, within); break;
+    case 5: square_support<5>(centre, stride, after, within); break;
+    case 6: square_support<6>(centre, stride, after, within); break;
+    default: square_support<7>(centre, stride, after, within); break;
+  }
+  for (std::size_t d = 0; d < count; ++d) out[d] = static_cast<std::uint8_t>(within[d]);
+}
+
+}  // namespace
 
 SupportCounter::SupportCounter(const Geometry& geometry, const SupportCountParams& params)
     : geometry_(geometry), radius_(params.radius), window_count_(params.windows_us.size()) {
@@ -35,53 +89,11 @@ void SupportCounter::count(std::span<const Event> events, std::span<std::uint8_t
     });
     auto& grid = last_[e.p & 1];
     const std::size_t at = static_cast<std::size_t>(e.y + radius_) * stride_ + static_cast<std::size_t>(e.x + radius_);
-    const Lanes within = support_at(grid, at, now);
-    for (std::size_t d = 0; d < D; ++d) out[d] = static_cast<std::uint8_t>(within[d]);
+    support_at(grid.data() + at, static_cast<std::ptrdiff_t>(stride_), radius_, reinterpret_cast<const std::int32_t*>(&windows_), now, out, D);
     grid[at] = now;
   }
 }
 
-namespace {
-
-// The square of radius R around `centre`, known at compile time so that it unrolls into loads at
-// fixed offsets from each row. A neighbour fired within window d when its time is after
-// now - window_d (`after`, one lane per window; no age is computed): a broadcast compare and a
-// subtract per neighbour, into two sums so that they do not wait on each other.
-template <int R, class Lanes>
-Lanes square_support(const std::int32_t* centre, std::ptrdiff_t stride, Lanes after) {
-  Lanes odd{}, even{};
-#pragma GCC unroll 15
-  for (int dy = -R; dy <= R; ++dy) {
-    const std::int32_t* row = centre + dy * stride;
-#pragma GCC unroll 15
-    for (int dx = -R; dx <= R; ++dx) {
-      if (dx == 0 && dy == 0) continue;
-      if ((dx + R) % 2) odd -= (Lanes{} + row[dx]) > after;  // true is -1 in a vector comparison
-      else even -= (Lanes{} + row[dx]) > after;
-    }
-  }
-  return odd + even;
-}
-
-}  // namespace
-
-SupportCounter::Lanes SupportCounter::support_at(const std::vector<std::int32_t>& grid, std::size_t at, std::int32_t now) const {
-  // Every window's count at once, one lane each (the unused windows are 0: no time is after now).
-  // Lanes across the windows, not across neighbours: auto-vectorisation over the neighbours
-  // gathered them and was four times slower.
-  const Lanes after = (Lanes{} + now) - windows_;
-  const std::int32_t* centre = grid.data() + at;
-  const auto stride = static_cast<std::ptrdiff_t>(stride_);
-  switch (radius_) {
-    case 1: return square_support<1>(centre, stride, after);
-    case 2: return square_support<2>(centre, stride, after);
-    case 3: return square_support<3>(centre, stride, after);
-    case 4: return square_support<4>(centre, stride, after);
-    case 5: return square_support<5>(centre, stride, after);
-    case 6: return square_support<6>(centre, stride, after);
-    default: return square_support<7>(centre, stride, after);
-  }
-}
 
 void SupportCounter::count_probe(const Event& e, std::span<std::uint8_t> out) const {
   const std::size_t D = window_count_;
@@ -92,8 +104,7 @@ void SupportCounter::count_probe(const Event& e, std::span<std::uint8_t> out) co
   if (!started_ || !geometry_.contains(e.x, e.y)) return;
   const std::int32_t now = time_.peek(e.t);
   const std::size_t at = static_cast<std::size_t>(e.y + radius_) * stride_ + static_cast<std::size_t>(e.x + radius_);
-  const Lanes within = support_at(last_[e.p & 1], at, now);
-  for (std::size_t d = 0; d < D; ++d) out[d] = static_cast<std::uint8_t>(within[d]);
+  support_at(last_[e.p & 1].data() + at, static_cast<std::ptrdiff_t>(stride_), radius_, reinterpret_cast<const std::int32_t*>(&windows_), now, out.data(), D);
 }
 
 }  // namespace evd

@@ -38,8 +38,6 @@ class SupportCounter {
   // Last time per pixel and polarity, on a grid padded by the radius with "never" so that the
   // square is read with no border branches.
   std::size_t stride_;
-  // Each window's count around grid cell `at` at time `now` (relative to the base).
-  Lanes support_at(const std::vector<std::int32_t>& grid, std::size_t at, std::int32_t now) const;
   std::vector<std::int32_t> last_[2];  // offsets from time_'s base
   TimeBase time_;
   bool started_ = false;
