@@ -80,7 +80,7 @@ set(OpenCV_IMGPROC_LIBRARIES ${OpenCV_IMGPROC_LIBRARY} ${OpenCV_CORE_LIBRARY})
 # (evdenoise::lab: pictures, charts, labelled data, graph samples, evaluation) ---------------------
 # The model's forward pass is compiled once per x86-64 level and picks the widest the CPU has
 # (model/forward_pass.hpp). The sanitizer builds check the code, the same for every level: one
-# copy there.
+# copy there, for the CPU they are built on (model/CMakeLists.txt).
 if(EVD_SANITIZE)
   set(EVD_FORWARD_VARIANTS baseline)
 else()

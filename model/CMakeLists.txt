@@ -15,6 +15,12 @@ set_target_properties(evdenoise_model PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # renamed to match (forward_pass.hpp says why); forward_dispatch.cpp runs the widest the CPU has.
 # EVD_FORWARD_VARIANTS (the top level's) lists them.
 set(EVD_FORWARD_MARCH_baseline x86-64)
+if(EVD_SANITIZE)
+  # The sanitizer builds run where they are built, with one copy: this CPU's, the same code as the
+  # widest copy. At x86-64 each 16-lane operation is four SSE ones, and ASan then took more than
+  # half an hour to compile it, against about twenty minutes for this.
+  set(EVD_FORWARD_MARCH_baseline native)
+endif()
 set(EVD_FORWARD_MARCH_avx2 x86-64-v3)
 set(EVD_FORWARD_MARCH_avx512 x86-64-v4)
 foreach(variant ${EVD_FORWARD_VARIANTS})
