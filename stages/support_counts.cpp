@@ -9,6 +9,7 @@ namespace evd {
 
 namespace {
 
+// One lane per window (GCC and Clang vector extensions).
 using Lanes = std::int32_t __attribute__((vector_size(4 * SupportCountParams::kMaxWindows)));
 
 // The square of radius R around `centre`, known at compile time so that it unrolls into loads at
@@ -30,7 +31,6 @@ __attribute__((always_inline)) inline void square_support(const std::int32_t* ce
   }
   within = odd + even;
 }
-
 
 // Each window's count around the grid cell `centre` at time `now` (relative to the base), the
 // first `windows` of them into `out`. Every window's count at once, one lane each (the unused
@@ -67,7 +67,7 @@ SupportCounter::SupportCounter(const Geometry& geometry, const SupportCountParam
   for (std::size_t d = 0; d < window_count_; ++d) {
     if (params.windows_us[d] < 1 || (d > 0 && params.windows_us[d] <= params.windows_us[d - 1]))
       throw std::invalid_argument("support counts: the windows must be positive and ascending");
-    windows_[static_cast<int>(d)] = static_cast<std::int32_t>(std::min(params.windows_us[d], TimeBase::kRange));
+    windows_[d] = static_cast<std::int32_t>(std::min(params.windows_us[d], TimeBase::kRange));
   }
   stride_ = static_cast<std::size_t>(geometry.width + 2 * radius_);
   const std::size_t rows = static_cast<std::size_t>(geometry.height + 2 * radius_);
@@ -89,7 +89,7 @@ void SupportCounter::count(std::span<const Event> events, std::span<std::uint8_t
     });
     auto& grid = last_[e.p & 1];
     const std::size_t at = static_cast<std::size_t>(e.y + radius_) * stride_ + static_cast<std::size_t>(e.x + radius_);
-    support_at(grid.data() + at, static_cast<std::ptrdiff_t>(stride_), radius_, reinterpret_cast<const std::int32_t*>(&windows_), now, out, D);
+    support_at(grid.data() + at, static_cast<std::ptrdiff_t>(stride_), radius_, windows_.data(), now, out, D);
     grid[at] = now;
   }
 }
@@ -104,7 +104,7 @@ void SupportCounter::count_probe(const Event& e, std::span<std::uint8_t> out) co
   if (!started_ || !geometry_.contains(e.x, e.y)) return;
   const std::int32_t now = time_.peek(e.t);
   const std::size_t at = static_cast<std::size_t>(e.y + radius_) * stride_ + static_cast<std::size_t>(e.x + radius_);
-  support_at(last_[e.p & 1].data() + at, static_cast<std::ptrdiff_t>(stride_), radius_, reinterpret_cast<const std::int32_t*>(&windows_), now, out.data(), D);
+  support_at(last_[e.p & 1].data() + at, static_cast<std::ptrdiff_t>(stride_), radius_, windows_.data(), now, out.data(), D);
 }
 
 }  // namespace evd

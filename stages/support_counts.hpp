@@ -8,6 +8,7 @@
 // it. Events outside the geometry get counts of 0 and change nothing.
 #pragma once
 
+#include <array>
 #include <span>
 #include <vector>
 
@@ -32,9 +33,8 @@ class SupportCounter {
   Geometry geometry_;
   int radius_;
   std::size_t window_count_;
-  // One lane per window (GCC and Clang vector extensions; plain code where the target has no vectors).
-  using Lanes = std::int32_t __attribute__((vector_size(4 * SupportCountParams::kMaxWindows)));
-  Lanes windows_{};  // at most TimeBase::kRange; unused ones 0
+  // One per window, the lanes of support_counts.cpp's vectors: at most TimeBase::kRange; unused ones 0.
+  std::array<std::int32_t, SupportCountParams::kMaxWindows> windows_{};
   // Last time per pixel and polarity, on a grid padded by the radius with "never" so that the
   // square is read with no border branches.
   std::size_t stride_;
