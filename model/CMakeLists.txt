@@ -28,6 +28,9 @@ foreach(variant ${EVD_FORWARD_VARIANTS})
   target_compile_definitions(evdenoise_forward_${variant} PRIVATE EVD_FORWARD_NS=forward_${variant} Eigen=Eigen_${variant})
   # After the project's -march, which it overrides for this copy.
   target_compile_options(evdenoise_forward_${variant} PRIVATE -march=${EVD_FORWARD_MARCH_${variant}} -mtune=generic -fno-math-errno)
+  # Optimised in every build type: unoptimised, the copy emits its own out-of-line std:: helpers
+  # (vector::data, fill_n...), which the linker would share with everyone.
+  target_compile_options(evdenoise_forward_${variant} PRIVATE $<$<CONFIG:Debug>:-O2>)
   if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
     target_compile_options(evdenoise_forward_${variant} PRIVATE -Wno-maybe-uninitialized -Wno-uninitialized)
   endif()

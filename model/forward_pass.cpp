@@ -191,7 +191,8 @@ __attribute__((flatten)) void score_tiles(const Weights& m, const GraphBatch& ba
     }
     const float inv_n_max = 1.f / static_cast<float>(m.n_max);
     for (auto& v : h) v *= inv_n_max;
-    const std::size_t valid = std::min(GraphBatch::kTile, batch.size - first);
+    // Not std::min, which would take kTile by reference and so emit it here, shared with other objects.
+    const std::size_t left = batch.size - first, valid = left < GraphBatch::kTile ? left : GraphBatch::kTile;
     if (trace.h)
       for (std::size_t e = 0; e < valid; ++e)
         for (int i = 0; i < E; ++i) trace.h[(first + e) * E + static_cast<std::size_t>(i)] = h[static_cast<std::size_t>(i)][static_cast<Eigen::Index>(e)];
