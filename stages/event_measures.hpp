@@ -17,7 +17,8 @@ struct EventMeasures {
   void clear();
 };
 
-// Entry i of `m` into lane `slot` of `batch` (which has room for its support windows).
+// Entry i of the measures `m` holds into lane `slot` of `batch` (which has room for its support
+// windows); the others are left as they are.
 void copy_measures(const EventMeasures& m, std::size_t i, GraphBatch& batch, std::size_t slot);
 
 }  // namespace evd
