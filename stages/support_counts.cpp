@@ -32,6 +32,14 @@ __attribute__((always_inline)) inline void square_support(const std::int32_t* ce
   within = odd + even;
 }
 
+// ThreadSanitizer instruments the clones' resolver, which the loader runs before the sanitizer's
+// runtime is up (every program crashed before main): its builds keep one copy.
+#if defined(__SANITIZE_THREAD__)
+#define EVD_CLONED_PER_ISA
+#else
+#define EVD_CLONED_PER_ISA __attribute__((target_clones("avx512f", "avx2", "default")))
+#endif
+
 // Each window's count around the grid cell `centre` at time `now` (relative to the base), the
 // first `windows` of them into `out`. Every window's count at once, one lane each (the unused
 // windows are 0: no time is after now). Lanes across the windows, not across neighbours:
@@ -39,9 +47,8 @@ __attribute__((always_inline)) inline void square_support(const std::int32_t* ce
 // are one AVX-512 vector, two AVX2 ones or four SSE ones: cloned per instruction set, the widest
 // the CPU has runs (a portable build counted at a third of the speed of a native one). Nothing
 // vector-typed crosses the call, whose ABI would differ between the clones.
-__attribute__((target_clones("avx512f", "avx2", "default"))) void support_at(const std::int32_t* centre, std::ptrdiff_t stride, int radius,
-                                                                             const std::int32_t* windows, std::int32_t now, std::uint8_t* out,
-                                                                             std::size_t count) {
+EVD_CLONED_PER_ISA void support_at(const std::int32_t* centre, std::ptrdiff_t stride, int radius, const std::int32_t* windows, std::int32_t now,
+                                   std::uint8_t* out, std::size_t count) {
   Lanes window_lanes;
   std::memcpy(&window_lanes, windows, sizeof(Lanes));
   const Lanes after = (Lanes{} + now) - window_lanes;
