@@ -58,10 +58,9 @@ struct Denoiser::Impl {
   float threshold;
   int shard_count;
   std::vector<std::unique_ptr<ShardStage>> shards;
-  // The stream's rates, a noise-calibrated model's global input, measured here in stream order
-  // before the chunk is split, so that no shard or thread count can change them; the spatial
-  // measures are the shards' (with their halos). Used only by the producer (under `producer`).
-  std::unique_ptr<StreamRates> rates;
+  // A noise-calibrated model's input, measured here, in stream order before the chunk is split,
+  // so that no shard or thread count can change it. Used only by the producer (under `producer`).
+  std::unique_ptr<StreamMeter> meter;
   // A model with an adaptive operating point: the producer places the probes (stream order), the
   // serial deliver node decides at the threshold they set (in order, under no lock of its own).
   std::optional<OperatingPointParams> operating_point;
@@ -127,8 +126,8 @@ struct Denoiser::Impl {
       const ShardLayout layout{shard_count, std::max(1, config.tile_width)};
       const std::size_t graph_batch = config.mode == Mode::sequential ? 1 : config.batch_size;
       for (int s = 0; s < shard_count; ++s)
-        shards.push_back(std::make_unique<ShardStage>(config.geometry, window, layout, s, graph_batch, spec.measures()));
-      if (auto r = std::make_unique<StreamRates>(config.geometry, spec.measures()); r->any()) rates = std::move(r);
+        shards.push_back(std::make_unique<ShardStage>(config.geometry, window, layout, s, graph_batch));
+      if (spec.measures().any()) meter = std::make_unique<StreamMeter>(config.geometry, spec.measures());
       // A threshold the caller sets is a fixed one.
       if (spec.operating_point && config.threshold < 0) {
         operating_point = spec.operating_point;
@@ -239,7 +238,7 @@ struct Denoiser::Impl {
     WorkChunkPtr c = std::move(pending);
     pending.reset();
     if (operating_point) place_probes(*c);
-    if (rates) rates->measure(c->events, c->probes, c->measures, c->probe_measures);
+    if (meter) meter->measure(c->events, c->probes, c->measures, c->probe_measures);
     // Sequential mode runs each event through the graph on this thread, with nothing to hand
     // off; so does a denoiser with no worker threads.
     if (config.mode == Mode::sequential || workers == 0) {

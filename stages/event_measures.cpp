@@ -17,7 +17,7 @@ void copy_measures(const EventMeasures& m, std::size_t i, GraphBatch& batch, std
     batch.activity_own[slot] = m.activity_own[i];
     batch.activity_around[slot] = m.activity_around[i];
   }
-  const std::size_t windows = m.support_counts.empty() ? 0 : batch.support_windows;
+  const std::size_t windows = batch.support_windows;
   for (std::size_t d = 0; d < windows; ++d) batch.support_counts[d * batch.capacity + slot] = m.support_counts[i * windows + d];
 }
 

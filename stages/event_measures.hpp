@@ -17,8 +17,7 @@ struct EventMeasures {
   void clear();
 };
 
-// Entry i of the measures `m` holds into lane `slot` of `batch` (which has room for its support
-// windows); the others are left as they are.
+// Entry i of `m` into lane `slot` of `batch` (which has room for its support windows).
 void copy_measures(const EventMeasures& m, std::size_t i, GraphBatch& batch, std::size_t slot);
 
 }  // namespace evd

@@ -26,16 +26,14 @@ inline std::uint32_t PixelActivity::count_at(const Cell& c, std::uint32_t bin) {
   return (std::uint32_t{c.previous} & previous_mask) + (std::uint32_t{c.current} & current_mask);
 }
 
-void PixelActivity::start_at(std::int64_t t) {
-  if (started_) return;
-  first_bin_ = bin_of(t, bin_us_) - 2;
-  first_t_ = t;
-  started_ = true;
-}
-
 std::uint32_t PixelActivity::bin_at(std::int64_t t) {
-  start_at(t);
-  return static_cast<std::uint32_t>(bin_of(t, bin_us_) - first_bin_);
+  const std::int64_t b = bin_of(t, bin_us_);
+  if (!started_) {
+    first_bin_ = b - 2;
+    first_t_ = t;
+    started_ = true;
+  }
+  return static_cast<std::uint32_t>(b - first_bin_);
 }
 
 float PixelActivity::scale_at(std::int64_t t, std::uint32_t bin) const {
@@ -57,9 +55,8 @@ __attribute__((always_inline)) inline void PixelActivity::values(std::size_t at,
   around = static_cast<float>(std::max(std::max(a, b), std::max(c, d))) * scale;
 }
 
-void PixelActivity::measure(std::span<const Event> events, std::span<float> own, std::span<float> around, std::span<const std::uint8_t> wanted) {
+void PixelActivity::measure(std::span<const Event> events, std::span<float> own, std::span<float> around) {
   if (own.size() < events.size() || around.size() < events.size()) throw std::invalid_argument("pixel activity: the outputs are shorter than the events");
-  if (!wanted.empty() && wanted.size() < events.size()) throw std::invalid_argument("pixel activity: `wanted` is shorter than the events");
   for (std::size_t i = 0; i < events.size(); ++i) {
     const Event& e = events[i];
     // The cells of an event a few ahead asked for now: a random pixel's three rows miss the cache,
@@ -79,8 +76,7 @@ void PixelActivity::measure(std::span<const Event> events, std::span<float> own,
     }
     const std::uint32_t bin = bin_at(e.t);
     const std::size_t at = cell_of(e.x, e.y);
-    if (wanted.empty() || wanted[i]) values(at, bin, scale_at(e.t, bin), own[i], around[i]);
-    else own[i] = around[i] = 0.f;
+    values(at, bin, scale_at(e.t, bin), own[i], around[i]);
     Cell& c = cells_[at];
     if (c.bin != bin) {
       c.previous = c.bin == bin - 1 ? c.current : 0;

@@ -4,8 +4,7 @@
 // pixel had in the current and the previous bin of `bin_us` before it, and `around`, the largest
 // of that count among its 8 neighbours (those inside the sensor): along an edge at least one
 // neighbour fires as often as the pixel does, while nothing around a hot pixel keeps up with it.
-// Counted in stream order, like the support counts; a shard keeps one for its tiles and their
-// halos (stages/stream_measures.hpp), told when the stream began.
+// Counted over the whole sensor in stream order, like the noise rate and the support counts.
 //
 // With a `floor_us` > 0 both are scaled to what the window would hold over its full length (two
 // bins) at the pace it saw: the count times 2 `bin_us` / the time the window has covered since the
@@ -30,17 +29,11 @@ namespace evd {
 class PixelActivity {
  public:
   static constexpr std::int64_t kDefaultBinUs = std::int64_t{1} << 17;  // 131 ms: a window of 131-262 ms
-  static constexpr int kRadius = 1;  // an event's values read its pixel and the 8 around it
 
   // Throws std::invalid_argument for an unknown geometry, a bin that is not positive or a negative floor.
   explicit PixelActivity(const Geometry& geometry, std::int64_t bin_us = kDefaultBinUs, std::int64_t floor_us = 0);
-  // The time of the stream's first event, for an instance that sees only part of the stream
-  // (before its first measure); otherwise the first event measured is taken as it.
-  void start_at(std::int64_t t);
   // own[i] and around[i] for each event of `events` (the stream's next events, in time order).
-  // An event with wanted[i] == 0 is counted and not measured (its values are 0); an empty
-  // `wanted` measures every event.
-  void measure(std::span<const Event> events, std::span<float> own, std::span<float> around, std::span<const std::uint8_t> wanted = {});
+  void measure(std::span<const Event> events, std::span<float> own, std::span<float> around);
   // The values an event `e` would get now, without counting it.
   void measure_probe(const Event& e, float& own, float& around) const;
 
@@ -55,7 +48,7 @@ class PixelActivity {
   static std::uint32_t count_at(const Cell& c, std::uint32_t bin);  // events in bins `bin` - 1 and `bin`
   void values(std::size_t at, std::uint32_t bin, float scale, float& own, float& around) const;
   float scale_at(std::int64_t t, std::uint32_t bin) const;  // at time t, in relative bin `bin`; 1 for raw counts
-  std::uint32_t bin_at(std::int64_t t);  // relative to the stream's first bin, which it sets
+  std::uint32_t bin_at(std::int64_t t);  // relative to the first event's bin, which it sets
   std::size_t cell_of(int x, int y) const { return static_cast<std::size_t>(y + 1) * stride_ + static_cast<std::size_t>(x + 1); }
 
   Geometry geometry_;

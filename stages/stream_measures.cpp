@@ -1,47 +1,33 @@
 #include "stages/stream_measures.hpp"
 
-#include <algorithm>
-
 namespace evd {
 
-StreamRates::StreamRates(const Geometry& geometry, const MeasureSpec& spec) : spec_(spec) {
+StreamMeter::StreamMeter(const Geometry& geometry, const MeasureSpec& spec) : spec_(spec) {
   if (spec.noise_rate || spec.event_rate) rate_ = std::make_unique<NoiseRateEstimator>(geometry, spec.rate);
-}
-
-void StreamRates::measure(std::span<const Event> events, std::span<const Probe> probes, EventMeasures& out, EventMeasures& probes_out) {
-  if (!rate_) return;
-  const std::size_t n = events.size();
-  // A probe gets the rates the stream had just before the event it precedes.
-  out.noise_rate.resize(n);
-  out.event_rate.resize(spec_.event_rate ? n : 0);
-  probes_out.noise_rate.clear();
-  probes_out.event_rate.clear();
-  rate_->estimate(events, out.noise_rate, out.event_rate);
-  for (const Probe& p : probes) {
-    if (spec_.noise_rate) probes_out.noise_rate.push_back(p.before > 0 ? out.noise_rate[p.before - 1] : noise_rate_before_);
-    if (spec_.event_rate) probes_out.event_rate.push_back(p.before > 0 ? out.event_rate[p.before - 1] : event_rate_before_);
-  }
-  if (n > 0) noise_rate_before_ = out.noise_rate.back();
-  if (n > 0 && spec_.event_rate) event_rate_before_ = out.event_rate.back();
-  if (!spec_.noise_rate) out.noise_rate.clear();
-}
-
-LocalMeasures::LocalMeasures(const Geometry& geometry, const MeasureSpec& spec) {
   if (spec.support.windows() > 0) counts_ = std::make_unique<SupportCounter>(geometry, spec.support);
   if (spec.activity_bin_us > 0) activity_ = std::make_unique<PixelActivity>(geometry, spec.activity_bin_us, spec.activity_floor_us);
 }
 
-int LocalMeasures::radius() const { return std::max(counts_ ? counts_->radius() : 0, activity_ ? PixelActivity::kRadius : 0); }
-
-void LocalMeasures::start_at(std::int64_t t) {
-  if (activity_) activity_->start_at(t);
-}
-
-void LocalMeasures::measure(std::span<const Event> events, std::span<const std::uint8_t> wanted, std::span<const Probe> probes, EventMeasures& out,
-                            EventMeasures& probes_out) {
-  if (!any()) return;
+void StreamMeter::measure(std::span<const Event> events, std::span<const Probe> probes, EventMeasures& out, EventMeasures& probes_out) {
   const std::size_t n = events.size(), m = probes.size();
-  const std::size_t windows = support_windows();
+  out.clear();
+  probes_out.clear();
+  if (rate_) {
+    // A probe gets the rates the stream had just before the event it precedes.
+    out.noise_rate.resize(n);
+    if (spec_.event_rate) out.event_rate.resize(n);
+    rate_->estimate(events, out.noise_rate, out.event_rate);
+    for (const Probe& p : probes) {
+      if (spec_.noise_rate) probes_out.noise_rate.push_back(p.before > 0 ? out.noise_rate[p.before - 1] : noise_rate_before_);
+      if (spec_.event_rate) probes_out.event_rate.push_back(p.before > 0 ? out.event_rate[p.before - 1] : event_rate_before_);
+    }
+    if (n > 0) noise_rate_before_ = out.noise_rate.back();
+    if (n > 0 && spec_.event_rate) event_rate_before_ = out.event_rate.back();
+    if (!spec_.noise_rate) out.noise_rate.clear();
+  }
+  const bool spatial = counts_ || activity_;
+  if (!spatial) return;
+  const std::size_t windows = counts_ ? counts_->windows() : 0;
   out.support_counts.resize(n * windows);
   probes_out.support_counts.resize(m * windows);
   if (activity_) {
@@ -53,26 +39,15 @@ void LocalMeasures::measure(std::span<const Event> events, std::span<const std::
   for (std::size_t j = 0; j <= m; ++j) {
     const std::size_t to = j < m ? probes[j].before : n;
     const auto part = events.subspan(from, to - from);
-    const auto part_wanted = wanted.empty() ? wanted : wanted.subspan(from, part.size());
-    if (counts_) counts_->count(part, std::span<std::uint8_t>(out.support_counts).subspan(from * windows, part.size() * windows), part_wanted);
+    if (counts_) counts_->count(part, std::span<std::uint8_t>(out.support_counts).subspan(from * windows, part.size() * windows));
     if (activity_)
-      activity_->measure(part, std::span<float>(out.activity_own).subspan(from, part.size()), std::span<float>(out.activity_around).subspan(from, part.size()),
-                         part_wanted);
+      activity_->measure(part, std::span<float>(out.activity_own).subspan(from, part.size()), std::span<float>(out.activity_around).subspan(from, part.size()));
     if (j < m) {
       if (counts_) counts_->count_probe(probes[j].at, std::span<std::uint8_t>(probes_out.support_counts).subspan(j * windows, windows));
       if (activity_) activity_->measure_probe(probes[j].at, probes_out.activity_own[j], probes_out.activity_around[j]);
     }
     from = to;
   }
-}
-
-StreamMeter::StreamMeter(const Geometry& geometry, const MeasureSpec& spec) : spec_(spec), rates_(geometry, spec), local_(geometry, spec) {}
-
-void StreamMeter::measure(std::span<const Event> events, std::span<const Probe> probes, EventMeasures& out, EventMeasures& probes_out) {
-  out.clear();
-  probes_out.clear();
-  rates_.measure(events, probes, out, probes_out);
-  local_.measure(events, {}, probes, out, probes_out);
 }
 
 }  // namespace evd

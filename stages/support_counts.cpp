@@ -81,10 +81,9 @@ SupportCounter::SupportCounter(const Geometry& geometry, const SupportCountParam
   for (auto& grid : last_) grid.assign(stride_ * rows, TimeBase::kNever);
 }
 
-void SupportCounter::count(std::span<const Event> events, std::span<std::uint8_t> counts, std::span<const std::uint8_t> wanted) {
+void SupportCounter::count(std::span<const Event> events, std::span<std::uint8_t> counts) {
   const std::size_t D = window_count_;
   if (counts.size() < events.size() * D) throw std::invalid_argument("support counts: the output is shorter than the events times the windows");
-  if (!wanted.empty() && wanted.size() < events.size()) throw std::invalid_argument("support counts: `wanted` is shorter than the events");
   for (std::size_t i = 0; i < events.size(); ++i) {
     const Event& e = events[i];
     std::uint8_t* out = counts.data() + i * D;
@@ -97,7 +96,7 @@ void SupportCounter::count(std::span<const Event> events, std::span<std::uint8_t
     });
     auto& grid = last_[e.p & 1];
     const std::size_t at = static_cast<std::size_t>(e.y + radius_) * stride_ + static_cast<std::size_t>(e.x + radius_);
-    if (wanted.empty() || wanted[i]) support_at(grid.data() + at, static_cast<std::ptrdiff_t>(stride_), radius_, windows_.data(), now, out, D);
+    support_at(grid.data() + at, static_cast<std::ptrdiff_t>(stride_), radius_, windows_.data(), now, out, D);
     grid[at] = now;
   }
 }
@@ -107,24 +106,12 @@ void SupportCounter::count_probe(const Event& e, std::span<std::uint8_t> out) co
   const std::size_t D = window_count_;
   if (out.size() < D) throw std::invalid_argument("support counts: the output is shorter than the windows");
   std::fill(out.begin(), out.begin() + static_cast<std::ptrdiff_t>(D), std::uint8_t{0});
-  // Before the first event nothing has fired.
+  // Before the first event nothing has fired; a probe never moves the base, so a time past the
+  // range is read as its end (every window is shorter than it).
   if (!started_ || !geometry_.contains(e.x, e.y)) return;
+  const std::int32_t now = time_.peek(e.t);
   const std::size_t at = static_cast<std::size_t>(e.y + radius_) * stride_ + static_cast<std::size_t>(e.x + radius_);
-  const std::int64_t now = e.t - time_.base();
-  if (now < TimeBase::kRange) {
-    support_at(last_[e.p & 1].data() + at, static_cast<std::ptrdiff_t>(stride_), radius_, windows_.data(), static_cast<std::int32_t>(std::max<std::int64_t>(now, 0)), out.data(), D);
-    return;
-  }
-  // A probe never moves the base: past its range (a counter that has seen nothing of the stream
-  // for over 9 minutes, as a shard's may), each window is compared in 64 bits.
-  for (std::size_t d = 0; d < D; ++d) {
-    const std::int64_t after = now - windows_[d];
-    int within = 0;
-    for (int dy = -radius_; dy <= radius_; ++dy)
-      for (int dx = -radius_; dx <= radius_; ++dx)
-        within += (dx || dy) && last_[e.p & 1][at + static_cast<std::size_t>(static_cast<std::ptrdiff_t>(dy) * static_cast<std::ptrdiff_t>(stride_) + dx)] > after;
-    out[d] = static_cast<std::uint8_t>(within);
-  }
+  support_at(last_[e.p & 1].data() + at, static_cast<std::ptrdiff_t>(stride_), radius_, windows_.data(), now, out.data(), D);
 }
 
 }  // namespace evd

@@ -1,11 +1,11 @@
 // The support an event has over a square around it, the other input of a noise-calibrated model
 // (model/noise_calibration.hpp): for each of several windows, how many of the (2R+1)^2 - 1 pixels
 // around the event last fired with the event's polarity within that window before it (STCF's
-// count, at several timescales at once). Read in stream order; a shard keeps one for the events
-// of its tiles and their halos (stages/stream_measures.hpp).
+// count, at several timescales at once). Kept for the whole sensor and read in stream order,
+// before the pipeline splits the sensor into shards.
 //
-// Promises: an event's counts depend on the events before it in stream order within radius() of
-// it, and on nothing after it. Events outside the geometry get counts of 0 and change nothing.
+// Promises: an event's counts depend on the events before it in stream order and on nothing after
+// it. Events outside the geometry get counts of 0 and change nothing.
 #pragma once
 
 #include <array>
@@ -23,13 +23,11 @@ class SupportCounter {
   // Throws std::invalid_argument on params without windows or out of range.
   SupportCounter(const Geometry& geometry, const SupportCountParams& params);
   // The counts of each event of `events` (the stream's next events, in time order): those of
-  // event i at counts[i * windows + d], window d as in the params. An event with wanted[i] == 0
-  // is recorded and not counted (its counts are 0); an empty `wanted` counts every event.
-  void count(std::span<const Event> events, std::span<std::uint8_t> counts, std::span<const std::uint8_t> wanted = {});
+  // event i at counts[i * windows + d], window d as in the params.
+  void count(std::span<const Event> events, std::span<std::uint8_t> counts);
   // The counts an event `e` would get now, without recording it (a probe; out: windows() values).
   void count_probe(const Event& e, std::span<std::uint8_t> out) const;
   std::size_t windows() const { return window_count_; }
-  int radius() const { return radius_; }
 
  private:
   Geometry geometry_;

@@ -36,6 +36,8 @@ class TimeBase {
     }
     return static_cast<std::int32_t>(t - base_);
   }
+  // The offset `t` would have without moving the base (a probe), clamped to [0, kRange).
+  std::int32_t peek(std::int64_t t) const { return static_cast<std::int32_t>(std::clamp<std::int64_t>(t - base_, 0, kRange - 1)); }
   // A stored offset after the base moved by -delta.
   static std::int32_t shifted(std::int32_t stored, std::int64_t delta) {
     return stored == kNever ? kNever : static_cast<std::int32_t>(std::clamp<std::int64_t>(stored + delta, kNever, kRange - 1));

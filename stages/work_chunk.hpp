@@ -25,8 +25,7 @@ struct WorkChunk {
     std::uint32_t events;
   };
   std::vector<Entered> entered;
-  // Per event, the stream's rates a model reads beside its graph (stages/stream_measures.hpp),
-  // measured before the split; else empty. The spatial measures are taken by the shards.
+  // Per event, what the model reads beside its graph (stages/stream_measures.hpp); else empty.
   EventMeasures measures;
   // For a model with an adaptive operating point (stages/adaptive_threshold.hpp): probes, with
   // their measures in the events' layout, and their scores once inferred.

@@ -264,9 +264,9 @@ TEST(Denoiser, AdaptiveOperatingPointIsAReplayOfItsProbesForEverySetting) {
   for (std::size_t i = 0; i < events.size(); ++i) ASSERT_EQ(at_given[i].score, raw[i].score);
 }
 
-// A model with stream inputs reads the rates the pipeline measures before its shards and the
-// support counts and pixel activity each shard takes from its tiles and halos: its scores equal
-// those of the graph samples, which the sampler measures over the whole sensor, for every setting.
+// A model with stream inputs reads the rates, support counts and pixel activity the pipeline
+// measures before its shards: its scores equal those of the graph samples, which the sampler
+// measures on the same stream, for every setting.
 TEST(Denoiser, StreamInputsAreMeasuredAsTheGraphSamplesMeasureThem) {
   const Geometry g{48, 32};
   test::ScratchDir dir;
@@ -281,7 +281,7 @@ TEST(Denoiser, StreamInputsAreMeasuredAsTheGraphSamplesMeasureThem) {
   in.hidden = 8;
   in.measures.noise_rate = in.measures.event_rate = true;
   in.measures.rate = {300, 5000};
-  in.measures.support = {4, {1000, 10000, 60000}};  // a halo of half a tile (tile width 8)
+  in.measures.support = {2, {1000, 10000, 60000}};
   in.measures.activity_bin_us = 20'000;
   in.measures.activity_floor_us = 2'000;  // scaled, so that the first milliseconds differ from raw counts
   spec.stream_inputs = in;

@@ -1,9 +1,7 @@
 // Pixel activity (stages/pixel_activity.hpp): equal to a direct count over the pixel's and its
 // busiest neighbour's earlier events in the current and the previous bin, for any cut of the stream;
 // probes read without counting; events outside the sensor count nothing; a hot pixel stands out;
-// scaled, the counts become the full window's at the pace seen, from the stream's first event on;
-// an instance told when the stream began and given only the events around some columns (a
-// shard's) measures those columns' events as one that sees the whole sensor.
+// scaled, the counts become the full window's at the pace seen, from the stream's first event on.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -105,45 +103,6 @@ TEST(PixelActivity, ScaledCountsAreTheFullWindowsAtThePaceSeen) {
   scaled.measure_probe(Event{1'449'500, 3, 3, 1}, probe_own, probe_around);
   EXPECT_NEAR(probe_own, 200.f, 2.f);
   EXPECT_THROW(PixelActivity(g, bin, -1), std::invalid_argument);
-}
-
-TEST(PixelActivity, FromTheEventsAroundSomeColumnsEqualsTheWholeSensorsOnceToldTheStart) {
-  const Geometry g{20, 12};
-  std::mt19937_64 rng(5);
-  std::uniform_int_distribution<int> x(0, g.width - 1), y(0, g.height - 1), step(0, 90);
-  std::vector<Event> events;
-  std::int64_t t = 1234;
-  for (int i = 0; i < 5000; ++i) events.push_back(Event{t += step(rng), static_cast<std::int16_t>(x(rng)), static_cast<std::int16_t>(y(rng)), 1});
-  events[0].x = 0;  // the stream begins outside the columns watched
-  PixelActivity whole(g, 1000, 300);
-  std::vector<float> own(events.size()), around(events.size());
-  whole.measure(events, own, around);
-  PixelActivity part(g, 1000, 300);
-  part.start_at(events[0].t);
-  std::vector<Event> near;
-  std::vector<std::uint8_t> wanted;
-  std::vector<std::size_t> at;
-  for (std::size_t i = 0; i < events.size(); ++i)
-    if (events[i].x >= 8 - PixelActivity::kRadius && events[i].x <= 11 + PixelActivity::kRadius) {
-      near.push_back(events[i]);
-      wanted.push_back(events[i].x >= 8 && events[i].x <= 11);
-      at.push_back(i);
-    }
-  std::vector<float> part_own(near.size()), part_around(near.size());
-  part.measure(near, part_own, part_around, wanted);
-  for (std::size_t k = 0; k < near.size(); ++k) {
-    ASSERT_EQ(part_own[k], wanted[k] ? own[at[k]] : 0.f) << "event " << at[k];
-    ASSERT_EQ(part_around[k], wanted[k] ? around[at[k]] : 0.f) << "event " << at[k];
-  }
-  // A probe at the pixel of the last event watched, which has fired within the window.
-  const std::size_t last = static_cast<std::size_t>(std::find(wanted.rbegin(), wanted.rend(), 1) - wanted.rbegin());
-  const Event probe{t, near[near.size() - 1 - last].x, near[near.size() - 1 - last].y, 1};
-  float probe_own = 0, probe_around = 0, whole_own = 0, whole_around = 0;
-  part.measure_probe(probe, probe_own, probe_around);
-  whole.measure_probe(probe, whole_own, whole_around);
-  EXPECT_EQ(probe_own, whole_own);
-  EXPECT_EQ(probe_around, whole_around);
-  EXPECT_GT(whole_own, 0.f);
 }
 
 }  // namespace

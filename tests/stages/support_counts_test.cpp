@@ -1,7 +1,6 @@
 // The support counts (stages/support_counts.hpp): equal to a direct count over the events before
-// each one, the same however the stream is cut into calls, the same from a counter that sees only
-// the events within its radius (as a shard's does), blind to events outside the geometry, and
-// refusing parameters out of range.
+// each one, the same however the stream is cut into calls, blind to events outside the geometry,
+// and refusing parameters out of range.
 #include <gtest/gtest.h>
 
 #include <map>
@@ -65,52 +64,6 @@ TEST(SupportCounts, EventsOutsideTheGeometryCountZeroAndChangeNothing) {
   const auto b = counts_of(g, p, with_outside, 4);
   EXPECT_EQ(a, (std::vector<std::uint8_t>{0, 1, 0, 2}));  // (5,5) is OFF: no ON neighbour counts for it
   EXPECT_EQ(b, (std::vector<std::uint8_t>{0, 0, 1, 0, 0, 2}));
-}
-
-// A shard's counter: the events of columns 10-14 and of the radius around them, only those
-// columns' events wanted. Their counts are the whole sensor's; the others are 0.
-TEST(SupportCounts, FromTheEventsWithinTheRadiusAloneEqualTheWholeSensors) {
-  const Geometry g{30, 20};
-  const std::vector<Event> events = test::crowded_stream(g, 4000, 32);
-  const SupportCountParams p{3, {1000, 10000, 100000}};
-  const std::size_t D = p.windows();
-  const auto whole = counts_of(g, p, events, events.size());
-  std::vector<Event> near;
-  std::vector<std::uint8_t> wanted;
-  std::vector<std::size_t> at;
-  for (std::size_t i = 0; i < events.size(); ++i)
-    if (events[i].x >= 10 - p.radius && events[i].x <= 14 + p.radius) {
-      near.push_back(events[i]);
-      wanted.push_back(events[i].x >= 10 && events[i].x <= 14);
-      at.push_back(i);
-    }
-  SupportCounter counter(g, p);
-  std::vector<std::uint8_t> got(near.size() * D);
-  counter.count(near, got, wanted);
-  std::size_t compared = 0;
-  for (std::size_t k = 0; k < near.size(); ++k)
-    for (std::size_t d = 0; d < D; ++d) {
-      const std::uint8_t expect = wanted[k] ? whole[at[k] * D + d] : 0;
-      ASSERT_EQ(got[k * D + d], expect) << "event " << at[k] << " window " << d;
-      compared += wanted[k] && expect > 0;
-    }
-  EXPECT_GT(compared, 100u) << "the wanted events should have support";
-}
-
-// A probe never moves the time base, and a shard's counter may not have seen an event for longer
-// than its range: a probe that far on finds nothing, however near the top of the range the last
-// events were stored.
-TEST(SupportCounts, AProbeFarPastTheLastEventFindsNothing) {
-  const Geometry g{10, 10};
-  SupportCounter counter(g, SupportCountParams{1, {1000}});
-  const std::int64_t top = TimeBase::kRange - 500;
-  std::vector<Event> two = {{top, 5, 5, 1}, {top + 100, 6, 5, 1}};
-  std::vector<std::uint8_t> counts(2), probe(1);
-  counter.count(two, counts);
-  counter.count_probe(Event{top + 200, 5, 6, 1}, probe);
-  EXPECT_EQ(probe[0], 2);
-  counter.count_probe(Event{top + 200 + TimeBase::kRange, 5, 6, 1}, probe);
-  EXPECT_EQ(probe[0], 0);
 }
 
 TEST(SupportCounts, RefusesParametersOutOfRange) {

@@ -36,6 +36,8 @@ TEST(TimeBase, OffsetsStayInRangeAndDifferencesSurviveAMove) {
   const std::int32_t back = time.offset_of(much_later - TimeBase::kRange, shift);
   EXPECT_EQ(back, TimeBase::kRange / 2);
   EXPECT_EQ(stored[0], TimeBase::kRange - 1);
+  EXPECT_EQ(time.peek(time.base() - 10), 0);
+  EXPECT_EQ(time.peek(time.base() + 2 * TimeBase::kRange), TimeBase::kRange - 1);
 }
 
 }  // namespace
