@@ -1,7 +1,7 @@
 # app/: the command-line programs. `evdenoise`, the front, holds the commands that need only the
 # library and starts in milliseconds; it hands the lab's commands to evdenoise-lab (OpenCV, cairo,
 # HDF5 graph files) and `train` to evdenoise-train (libtorch), both beside it (command_homes.cpp).
-add_library(evdenoise_app_common STATIC program.cpp progress.cpp reader_flags.cpp commands.cpp)
+add_library(evdenoise_app_common STATIC program.cpp progress.cpp reader_flags.cpp live_flags.cpp commands.cpp)
 target_link_libraries(evdenoise_app_common PUBLIC evdenoise::evdenoise CLI11::CLI11)
 
 add_executable(evdenoise_cli main.cpp command_homes.cpp info_command.cpp convert_command.cpp generate_command.cpp

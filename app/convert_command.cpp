@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include "app/commands.hpp"
+#include "app/live_flags.hpp"
 #include "app/progress.hpp"
 #include "app/reader_flags.hpp"
 #include <evdenoise/reader.hpp>
@@ -15,16 +16,22 @@ Runner add_convert_command(CLI::App& app) {
   struct Args {
     std::string in, out, out_format, compression = "lz4";
     ReaderFlags flags;
+    LiveFlags live;
   };
   auto a = std::make_shared<Args>();
-  cmd->add_option("IN", a->in, "input event file")->required();
-  cmd->add_option("OUT", a->out, "output file; its extension picks the format")->required();
+  cmd->add_option("IN", a->in, "input event file, - for standard input, or tcp://HOST:PORT (a DV network stream)")->required();
+  cmd->add_option("OUT", a->out, "output file (its extension picks the format), - for standard output, or tcp-listen://HOST:PORT")
+      ->required();
   cmd->add_option("--to", a->out_format, "output format (text, csv, aedat2, aedat4, evt2, dat, hdf5, mat)");
   cmd->add_option("--compression", a->compression, "AEDAT 4.0 packets: none, lz4, lz4-high, zstd, zstd-high")
       ->check(CLI::IsMember({"none", "lz4", "lz4-high", "zstd", "zstd-high"}));
   a->flags.add_to(*cmd);
+  a->live.add_to(*cmd);
   return [a]() {
-    auto reader = open_reader(a->in, a->flags.options());
+    install_stop_handlers();
+    ReaderOptions ro = a->flags.options();
+    ro.stop = &stop_requested();
+    auto reader = open_reader(a->in, ro);
     WriterOptions wo;
     if (!a->out_format.empty()) {
       const auto f = parse_format(a->out_format);
@@ -36,13 +43,29 @@ Runner add_convert_command(CLI::App& app) {
     wo.aedat4_compression = c == "none" ? Aedat4Compression::none : c == "lz4-high" ? Aedat4Compression::lz4_high
                             : c == "zstd" ? Aedat4Compression::zstd : c == "zstd-high" ? Aedat4Compression::zstd_high
                                           : Aedat4Compression::lz4;
+    a->live.apply(wo, reader->live());
     auto writer = open_writer(a->out, wo);
+    const bool live_output = endpoint_of(a->out) != Endpoint::file;
+    Pacer pacer(a->live.realtime);
     Progress progress("converting", reader->file_size());
-    EventChunk chunk;
+    EventChunk chunk, slice;
     int status = 0;
     try {
-      while (reader->read(chunk)) {
-        writer->write(chunk);
+      while (!stop_requested() && reader->read(chunk)) {
+        const bool labelled = chunk.labels.size() == chunk.events.size();
+        std::size_t at = 0;
+        pacer.pace(chunk.events, [&](std::span<const Event> events) {
+          if (events.size() == chunk.events.size()) {
+            writer->write(chunk);
+          } else {
+            slice.events.assign(events.begin(), events.end());
+            slice.labels.clear();
+            if (labelled) slice.labels.assign(chunk.labels.begin() + at, chunk.labels.begin() + at + events.size());
+            writer->write(slice);
+          }
+          at += events.size();
+          if (live_output) writer->flush();
+        });
         progress.update(reader->bytes_read(), writer->events_written());
       }
     } catch (const FormatError& e) {
@@ -53,7 +76,9 @@ Runner add_convert_command(CLI::App& app) {
     }
     writer->close();
     progress.finish();
-    std::printf("%s (%s) -> %s: %llu events%s, %llu out of geometry, %llu backwards steps\n", a->in.c_str(),
+    if (stop_requested()) spdlog::warn("stopped by a signal: the output holds the {} events read before it", writer->events_written());
+    // With the events on standard output, the summary goes to standard error.
+    std::fprintf(a->out == "-" ? stderr : stdout, "%s (%s) -> %s: %llu events%s, %llu out of geometry, %llu backwards steps\n", a->in.c_str(),
                 std::string(format_name(reader->format())).c_str(), a->out.c_str(),
                 static_cast<unsigned long long>(writer->events_written()), reader->has_labels() ? " with labels" : "",
                 static_cast<unsigned long long>(reader->stats().out_of_geometry),

@@ -10,6 +10,7 @@
 
 #include "app/commands.hpp"
 #include "app/denoiser_flags.hpp"
+#include "app/live_flags.hpp"
 #include "app/progress.hpp"
 #include "app/reader_flags.hpp"
 #include <evdenoise/reader.hpp>
@@ -50,25 +51,41 @@ class DecisionLog {
 Runner add_filter_command(CLI::App& app) {
   auto* cmd = app.add_subcommand("filter", "denoise a recording: kept events to OUT");
   struct Args {
-    std::string in, out, decisions;
+    std::string in, out, out_format, decisions;
     ReaderFlags reader;
     DenoiserFlags denoiser;
+    LiveFlags live;
   };
   auto a = std::make_shared<Args>();
-  cmd->add_option("IN", a->in, "input event file")->required();
-  cmd->add_option("OUT", a->out, "output file for the kept events; its extension picks the format")->required();
+  cmd->add_option("IN", a->in, "input event file, - for standard input, or tcp://HOST:PORT (a DV network stream)")->required();
+  cmd->add_option("OUT", a->out,
+                  "output for the kept events: a file (its extension picks the format), - for standard output, or "
+                  "tcp-listen://HOST:PORT")
+      ->required();
+  cmd->add_option("--to", a->out_format, "output format when OUT has no extension to say it (text, csv, aedat2, aedat4, evt2, dat)");
   cmd->add_option("--decisions", a->decisions, "also write 't x y p keep score' per input event to this file");
   a->reader.add_to(*cmd);
   a->denoiser.add_to(*cmd);
+  a->live.add_to(*cmd);
   return [a]() {
-    auto reader = open_reader(a->in, a->reader.options());
+    install_stop_handlers();
+    ReaderOptions ro = a->reader.options();
+    ro.stop = &stop_requested();
+    auto reader = open_reader(a->in, ro);
     // The program may set TBB's global limit for itself: `threads` in all, this reading thread included.
     tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(a->denoiser.threads));
     const auto model = a->denoiser.load_model();
     auto denoiser = a->denoiser.make(reader->geometry(), model);
     WriterOptions wo;
+    if (!a->out_format.empty()) {
+      const auto f = parse_format(a->out_format);
+      if (!f || !can_write(*f)) throw CLI::ValidationError("--to", "cannot write format '" + a->out_format + "'");
+      wo.format = *f;
+    }
     wo.geometry = reader->geometry();
+    a->live.apply(wo, reader->live());
     auto writer = open_writer(a->out, wo);
+    const bool live_output = endpoint_of(a->out) != Endpoint::file;
     std::unique_ptr<DecisionLog> log;
     if (!a->decisions.empty()) log = std::make_unique<DecisionLog>(a->decisions);
     EventChunk kept;
@@ -88,19 +105,21 @@ Runner add_filter_command(CLI::App& app) {
       for (std::size_t i = 0; i < events.size(); ++i)
         if (decisions[i].keep) kept.events.push_back(events[i]);
       writer->write(kept);
+      if (live_output) writer->flush();
       if (log) log->write(events, decisions);
     });
     Progress progress("filtering", reader->file_size());
     const auto start = std::chrono::steady_clock::now();
+    Pacer pacer(a->live.realtime);
     EventChunk chunk;
     int status = 0;
     try {
-      while (reader->read(chunk)) {
+      while (!stop_requested() && reader->read(chunk)) {
         if (reader->has_labels()) {
           const std::lock_guard lock(labels_mutex);
           pending_labels.insert(pending_labels.end(), chunk.labels.begin(), chunk.labels.end());
         }
-        denoiser->push(chunk.events);
+        pacer.pace(chunk.events, [&](std::span<const Event> events) { denoiser->push(events); });
         progress.update(reader->bytes_read(), denoiser->counts().in);
       }
     } catch (const FormatError& e) {
@@ -113,22 +132,25 @@ Runner add_filter_command(CLI::App& app) {
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     writer->close();
     progress.finish();
+    if (stop_requested()) spdlog::warn("stopped by a signal: every event read before it was decided and written");
     const DenoiserCounts c = denoiser->counts();
+    // With the kept events on standard output, the summary goes to standard error.
+    std::FILE* report = a->out == "-" ? stderr : stdout;
     const std::uint64_t invalid = c.invalid + reader->stats().out_of_geometry;
-    std::printf("events in   %llu\nkept        %llu (%.1f%%)\nremoved     %llu\ninvalid     %llu (outside the geometry; reader %llu, pipeline %llu)\n",
+    std::fprintf(report, "events in   %llu\nkept        %llu (%.1f%%)\nremoved     %llu\ninvalid     %llu (outside the geometry; reader %llu, pipeline %llu)\n",
                 static_cast<unsigned long long>(c.in + reader->stats().out_of_geometry), static_cast<unsigned long long>(c.kept),
                 c.in ? 100.0 * static_cast<double>(c.kept) / static_cast<double>(c.in) : 0.0,
                 static_cast<unsigned long long>(c.removed - c.invalid), static_cast<unsigned long long>(invalid),
                 static_cast<unsigned long long>(reader->stats().out_of_geometry), static_cast<unsigned long long>(c.invalid));
-    std::printf("decided by  %s\n", a->denoiser.describe(reader->geometry(), model).c_str());
+    std::fprintf(report, "decided by  %s\n", a->denoiser.describe(reader->geometry(), model).c_str());
     if (reader->has_labels()) {
       const Measures m = measures(confusion);
-      std::printf("labels      TP %llu  FP %llu  TN %llu  FN %llu: accuracy %s, signal kept (TPR) %s, noise removed (TNR) %s\n",
+      std::fprintf(report, "labels      TP %llu  FP %llu  TN %llu  FN %llu: accuracy %s, signal kept (TPR) %s, noise removed (TNR) %s\n",
                   static_cast<unsigned long long>(confusion.tp), static_cast<unsigned long long>(confusion.fp),
                   static_cast<unsigned long long>(confusion.tn), static_cast<unsigned long long>(confusion.fn),
                   percent(m.accuracy).c_str(), percent(m.tpr).c_str(), percent(m.tnr).c_str());
     }
-    std::printf("wall time   %.3f s\nthroughput  %.3f Mev/s (%s mode, batch %zu, %d threads)\n", seconds,
+    std::fprintf(report, "wall time   %.3f s\nthroughput  %.3f Mev/s (%s mode, batch %zu, %d threads)\n", seconds,
                 seconds > 0 ? static_cast<double>(c.in) / seconds / 1e6 : 0.0,
                 denoiser->config().mode == Mode::sequential ? "sequential" : "batch", denoiser->config().batch_size,
                 denoiser->config().threads);

@@ -19,7 +19,7 @@ add_custom_target(evdenoise_io_flatbuffers DEPENDS ${EVD_FBS_HEADERS})
 # The core: what a program that reads, writes and denoises events needs.
 add_library(evdenoise_io STATIC
   event.cpp error.cpp format.cpp reader.cpp writer.cpp summary.cpp
-  detail/byte_source.cpp detail/file_sink.cpp detail/compression.cpp detail/install_location.cpp detail/hdf5_component.cpp
+  detail/byte_source.cpp detail/socket.cpp detail/packet_server.cpp detail/file_sink.cpp detail/compression.cpp detail/install_location.cpp detail/hdf5_component.cpp
   formats/text.cpp formats/aedat2.cpp formats/libcaer.cpp formats/aedat4.cpp formats/prophesee.cpp)
 add_dependencies(evdenoise_io evdenoise_io_flatbuffers)
 target_include_directories(evdenoise_io

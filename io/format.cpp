@@ -136,6 +136,13 @@ Format detect_format_by_extension(std::string_view path) {
   return Format::unknown;
 }
 
+Endpoint endpoint_of(std::string_view location) {
+  if (location == "-") return Endpoint::standard_stream;
+  if (starts_with(location, "tcp://")) return Endpoint::tcp_connect;
+  if (starts_with(location, "tcp-listen://")) return Endpoint::tcp_listen;
+  return Endpoint::file;
+}
+
 Format detect_format(const std::string& path) {
   char head[2048];
   std::size_t got = 0;

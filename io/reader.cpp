@@ -29,6 +29,7 @@ bool EventReader::read(EventChunk& out, std::size_t max_events) {
       pending_error_ = std::make_unique<FormatError>(e);
       return true;
     }
+    if (live_ && !out.empty()) break;  // what has arrived goes on now
   }
   if (has_labels_ && out.labels.size() != out.events.size()) out.labels.resize(out.events.size(), kReal);
   return !out.empty() || !finished_;
@@ -75,6 +76,17 @@ bool ReaderBase::handle_backwards(std::int64_t& t) {
 
 std::unique_ptr<EventReader> open_reader(const std::string& path, const ReaderOptions& options) {
   Format format = options.format;
+  const Endpoint endpoint = endpoint_of(path);
+  if (endpoint == Endpoint::tcp_connect) {
+    if (format != Format::unknown && format != Format::aedat4)
+      throw FormatError(path, 0, "the network stream is AEDAT 4.0 packets; --format " + std::string(format_name(format)) +
+                                     " cannot be read from it");
+    return detail::make_aedat4_reader(path, options);
+  }
+  if (endpoint == Endpoint::standard_stream && format == Format::unknown)
+    throw FormatError(path, 0, "standard input is not probed for its format; name it (e.g. --format aedat4)");
+  if (endpoint == Endpoint::standard_stream && (format == Format::hdf5 || format == Format::mat))
+    throw FormatError(path, 0, std::string(format_name(format)) + " files need seeking and cannot be read from a pipe");
   if (format == Format::unknown) format = detect_format(path);
   switch (format) {
     case Format::text:

@@ -7,6 +7,18 @@ namespace evd {
 
 std::unique_ptr<EventWriter> open_writer(const std::string& path, const WriterOptions& options) {
   Format format = options.format;
+  const Endpoint endpoint = endpoint_of(path);
+  if (endpoint == Endpoint::tcp_connect)
+    throw FormatError(path, 0, "tcp:// is an input; serve the kept events with tcp-listen://HOST:PORT");
+  if (endpoint == Endpoint::tcp_listen) {
+    if (format != Format::unknown && format != Format::aedat4)
+      throw FormatError(path, 0, "the network stream is AEDAT 4.0 packets; it cannot carry " + std::string(format_name(format)));
+    format = Format::aedat4;
+  }
+  if (endpoint == Endpoint::standard_stream && format == Format::unknown)
+    throw FormatError(path, 0, "standard output has no extension to name the format; name it (e.g. --to text)");
+  if (endpoint == Endpoint::standard_stream && (format == Format::hdf5 || format == Format::mat))
+    throw FormatError(path, 0, std::string(format_name(format)) + " files need seeking and cannot be written to a pipe");
   if (format == Format::unknown) format = detect_format_by_extension(path);
   if (!options.geometry.known()) throw FormatError(path, 0, "a writer needs the sensor geometry");
   switch (format) {

@@ -1,9 +1,10 @@
-// Private: a buffered, forward-reading view of a file with a bounded buffer, so that readers
-// use constant memory whatever the file size, and always know the absolute byte offset.
+// Private: a buffered, forward-reading view of a byte stream with a bounded buffer, so that
+// readers use constant memory whatever the input's size, and always know the absolute byte
+// offset. The stream is a file, standard input ("-") or a TCP connection ("tcp://HOST:PORT").
 #pragma once
 
+#include <atomic>
 #include <cstdint>
-#include <cstdio>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -13,40 +14,59 @@ namespace evd::detail {
 
 class ByteSource {
  public:
-  ByteSource(const std::string& path, std::size_t buffer_bytes);
+  // `stop`, when given and set, makes a wait on a pipe or socket give up: the stream ends there.
+  ByteSource(const std::string& path, std::size_t buffer_bytes, const std::atomic<bool>* stop = nullptr);
   ~ByteSource();
   ByteSource(const ByteSource&) = delete;
   ByteSource& operator=(const ByteSource&) = delete;
 
-  // Makes up to `n` bytes available from the current position (fewer only at end of file) and
+  // Makes up to `n` bytes available from the current position (fewer only at end of stream) and
   // returns how many are. The buffer grows when `n` exceeds it.
   std::size_t fill(std::size_t n);
+  // For bulk decoding: waits for at least `min` bytes (fewer only at end of stream), then returns
+  // up to `n` without waiting for more. On a file the same as fill(n).
+  std::size_t fill_some(std::size_t min, std::size_t n);
+  // Whether `n` bytes are buffered or more can be read at once: a live decoder that holds events
+  // returns them instead of waiting. Always true on a file.
+  bool readable(std::size_t n);
   const std::uint8_t* data() const { return buffer_.data() + begin_; }
   std::size_t available() const { return end_ - begin_; }
   void consume(std::size_t n) { begin_ += n; }
-  // Skips `n` bytes (possibly beyond the buffer); false if the file ends first.
+  // Skips `n` bytes (possibly beyond the buffer); false if the stream ends first.
   bool skip(std::uint64_t n);
+  // Files only; on a live stream only within what is buffered.
   void seek(std::uint64_t offset);
 
   std::uint64_t offset() const { return buffer_offset_ + begin_; }
+  // 0 when unknown (a live stream).
   std::uint64_t file_size() const { return file_size_; }
+  // A pipe or socket: its size is unknown, reads return what has arrived, it cannot seek.
+  bool live() const { return live_; }
   bool at_end() { return fill(1) == 0; }
   const std::string& path() const { return path_; }
 
-  // Reads one line up to and including '\n' (or to end of file); empty at end of file.
+  // Reads one line up to and including '\n' (or to end of stream); empty at end of stream.
   std::string read_line(std::size_t max_length = 1 << 16);
   // The next line without its line ending, as a view valid until the next call; false at end of
-  // file. Lines longer than `max_length` throw FormatError.
+  // stream. Lines longer than `max_length` throw FormatError.
   bool next_line(std::string_view& line, std::size_t max_length = 1 << 20);
 
  private:
+  // One read(2) into the buffer's free space; 0 at end of stream (or when stopped).
+  std::size_t read_once(bool wait);
+  void compact(std::size_t n);
+
   std::string path_;
-  std::FILE* file_ = nullptr;
+  int fd_ = -1;
+  bool owns_fd_ = true;
+  bool live_ = false;
+  const std::atomic<bool>* stop_ = nullptr;
   std::vector<std::uint8_t> buffer_;
   std::size_t begin_ = 0;
   std::size_t end_ = 0;
-  std::uint64_t buffer_offset_ = 0;  // file offset of buffer_[0]
+  std::uint64_t buffer_offset_ = 0;  // stream offset of buffer_[0]
   std::uint64_t file_size_ = 0;
+  bool eof_ = false;
 };
 
 // Little- and big-endian integers from unaligned bytes.

@@ -3,18 +3,35 @@
 #include <cerrno>
 #include <cstring>
 
+#include <sys/stat.h>
+
 #include <evdenoise/error.hpp>
+#include <evdenoise/format.hpp>
 
 namespace evd::detail {
 
 FileSink::FileSink(const std::string& path) : path_(path) {
-  file_ = std::fopen(path.c_str(), "wb");
-  if (!file_) throw FormatError(path, 0, std::string("cannot create: ") + std::strerror(errno));
+  if (endpoint_of(path) == Endpoint::standard_stream) {
+    file_ = stdout;
+    seekable_ = false;
+  } else if (endpoint_of(path) != Endpoint::file) {
+    throw FormatError(path, 0, "only AEDAT 4.0 (--to aedat4) can be served on the network");
+  } else {
+    file_ = std::fopen(path.c_str(), "wb");
+    if (!file_) throw FormatError(path, 0, std::string("cannot create: ") + std::strerror(errno));
+    struct stat st{};
+    seekable_ = ::fstat(::fileno(file_), &st) == 0 && S_ISREG(st.st_mode);
+  }
   buffer_.reserve(1 << 20);
 }
 
 FileSink::~FileSink() {
-  if (file_) std::fclose(file_);
+  if (file_ && file_ != stdout) std::fclose(file_);
+}
+
+void FileSink::flush_through() {
+  flush();
+  if (file_ && std::fflush(file_) != 0) throw FormatError(path_, written_, std::string("write failed: ") + std::strerror(errno));
 }
 
 void FileSink::write(const void* data, std::size_t n) {
@@ -37,6 +54,7 @@ void FileSink::flush() {
 }
 
 void FileSink::patch(std::uint64_t offset, const void* data, std::size_t n) {
+  if (!seekable_) throw FormatError(path_, offset, "cannot patch the header of a stream");
   flush();
   std::fflush(file_);
   if (std::fseek(file_, static_cast<long>(offset), SEEK_SET) != 0 || std::fwrite(data, 1, n, file_) != n)
@@ -47,7 +65,7 @@ void FileSink::patch(std::uint64_t offset, const void* data, std::size_t n) {
 void FileSink::close() {
   if (!file_) return;
   flush();
-  const bool ok = std::fclose(file_) == 0;
+  const bool ok = file_ == stdout ? std::fflush(file_) == 0 : std::fclose(file_) == 0;
   file_ = nullptr;
   if (!ok) throw FormatError(path_, written_, std::string("close failed: ") + std::strerror(errno));
 }

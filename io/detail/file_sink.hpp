@@ -1,5 +1,6 @@
 // Private: what every writer shares: a buffered output file that can patch bytes it already
-// wrote (headers, tables), and the check an event passes before it is written.
+// wrote (headers, tables), or standard output ("-"), which cannot; and the check an event passes
+// before it is written.
 #pragma once
 
 #include <cstdint>
@@ -20,8 +21,12 @@ class FileSink {
 
   void write(const void* data, std::size_t n);
   void write(const std::string& s) { write(s.data(), s.size()); }
-  // Overwrites bytes at an absolute offset already written.
+  // Overwrites bytes at an absolute offset already written; files only.
   void patch(std::uint64_t offset, const void* data, std::size_t n);
+  bool seekable() const { return seekable_; }
+  // Hands everything written so far to the operating system, so that a reader at the other end
+  // of a pipe sees it now.
+  void flush_through();
   std::uint64_t offset() const { return written_; }
   const std::string& path() const { return path_; }
   void close();
@@ -31,6 +36,7 @@ class FileSink {
 
   std::string path_;
   std::FILE* file_ = nullptr;
+  bool seekable_ = true;
   std::vector<char> buffer_;
   std::uint64_t written_ = 0;
 };

@@ -65,8 +65,9 @@ std::string trim(std::string_view s) {
 class Aedat2Reader final : public ReaderBase {
  public:
   Aedat2Reader(const std::string& path, const ReaderOptions& options)
-      : ReaderBase(path, Format::aedat2, options), source_(path, options.buffer_bytes), unwrap_(32) {
+      : ReaderBase(path, Format::aedat2, options), source_(path, options.buffer_bytes, options.stop), unwrap_(32) {
     file_size_ = source_.file_size();
+    live_ = source_.live();
     const std::string first = source_.read_line();
     if (first.rfind("#!AER-DAT2", 0) != 0) {
       if (first.rfind("#!AER-DAT", 0) == 0) fail(0, "not AEDAT 2.0 but '" + trim(first) + "'");
@@ -112,8 +113,9 @@ class Aedat2Reader final : public ReaderBase {
   void decode(EventChunk& out, std::size_t max_events) override {
     const std::size_t target = out.size() + max_events;
     while (out.size() < target) {
+      if (live_ && !out.empty() && !source_.readable(8)) return;
       const std::size_t want = std::min<std::size_t>(8 * (target - out.size()), 1 << 16);
-      const std::size_t have = source_.fill(want);
+      const std::size_t have = source_.fill_some(8, want);
       if (have < 8) {
         if (have > 0)
           fail(source_.offset(), "truncated record: " + std::to_string(have) + " of 8 bytes before end of file");
@@ -179,6 +181,8 @@ class Aedat2Writer final : public EventWriter {
     }
     sink_.write(bytes.data(), bytes.size());
   }
+
+  void flush() override { sink_.flush_through(); }
 
   void close() override {
     if (!header_written_) write_header(EventChunk{});

@@ -16,6 +16,7 @@
 #include "io/detail/compression.hpp"
 #include "io/detail/file_sink.hpp"
 #include "io/detail/formats.hpp"
+#include "io/detail/packet_server.hpp"
 #include "io/detail/reader_base.hpp"
 #include "io_header_generated.h"
 
@@ -24,6 +25,10 @@ namespace {
 
 constexpr char kMagic[] = "#!AER-DAT4.0\r\n";
 constexpr std::size_t kMagicSize = 14;
+// Bounds a live stream's declared sizes, which no file size checks: an IOHeader is a few kB of
+// XML; a DV packet holds at most a few MB of events.
+constexpr std::uint32_t kMaxHeaderBytes = 16u << 20;
+constexpr std::uint64_t kMaxPacketBytes = 256u << 20;
 
 const char* compression_name(aedat4::CompressionType c) {
   switch (c) {
@@ -40,31 +45,40 @@ const char* compression_name(aedat4::CompressionType c) {
 // the packets that yields the decompressed body of those of one stream.
 class Aedat4Container {
  public:
-  Aedat4Container(const std::string& path, std::size_t buffer_bytes) : source_(path, buffer_bytes) {
-    const std::size_t have = source_.fill(kMagicSize + 4);
-    if (have < kMagicSize || std::memcmp(source_.data(), kMagic, kMagicSize) != 0)
+  // A file, or standard input, starts with the magic line; the network stream (a tcp:// source)
+  // starts at the IOHeader and has no table (docs/network-protocol.md).
+  Aedat4Container(const std::string& path, std::size_t buffer_bytes, const std::atomic<bool>* stop = nullptr)
+      : source_(path, buffer_bytes, stop) {
+    const std::size_t magic = endpoint_of(path) == Endpoint::tcp_connect ? 0 : kMagicSize;
+    const std::size_t have = source_.fill(magic + 4);
+    if (magic > 0 && (have < kMagicSize || std::memcmp(source_.data(), kMagic, kMagicSize) != 0))
       fail(0, "no '#!AER-DAT4.0' magic: not an AEDAT 4.0 file");
-    if (have < kMagicSize + 4) fail(kMagicSize, "file ends inside the IOHeader size");
-    const std::uint32_t size = load_le32(source_.data() + kMagicSize);
-    if (size < 12 || kMagicSize + 4 + std::uint64_t{size} > source_.file_size())
-      fail(kMagicSize, "IOHeader size " + std::to_string(size) + " does not fit the file of " +
-                           std::to_string(source_.file_size()) + " bytes");
+    if (have < magic + 4) fail(magic, have == 0 ? "the stream ended before its IOHeader" : "stream ends inside the IOHeader size");
+    const std::uint32_t size = load_le32(source_.data() + magic);
+    const bool too_long = source_.live() ? size > kMaxHeaderBytes : magic + 4 + std::uint64_t{size} > source_.file_size();
+    if (size < 12 || too_long)
+      fail(magic, "IOHeader size " + std::to_string(size) +
+                      (source_.live() ? " is not plausible" : " does not fit the file of " + std::to_string(source_.file_size()) + " bytes"));
     std::vector<std::uint8_t> header(size + 4);
-    source_.fill(header.size() + kMagicSize);
-    std::memcpy(header.data(), source_.data() + kMagicSize, header.size());
-    source_.consume(kMagicSize + header.size());
+    if (source_.fill(header.size() + magic) < header.size() + magic) fail(magic, "the stream ends inside the IOHeader");
+    std::memcpy(header.data(), source_.data() + magic, header.size());
+    source_.consume(magic + header.size());
+    // Verified with its size prefix, so that its int64 is 8-aligned (docs/network-protocol.md §2).
     flatbuffers::Verifier verifier(header.data(), header.size());
     if (!aedat4::VerifySizePrefixedIOHeaderBuffer(verifier))
-      fail(kMagicSize, "IOHeader is not a valid 'IOHE' FlatBuffer");
+      fail(magic, "IOHeader is not a valid 'IOHE' FlatBuffer");
     const auto* io = aedat4::GetSizePrefixedIOHeader(header.data());
     compression_ = io->compression();
     if (compression_ < aedat4::CompressionType::NONE || compression_ > aedat4::CompressionType::ZSTD_HIGH)
-      fail(kMagicSize, "unknown compression " + std::to_string(static_cast<int>(compression_)));
+      fail(magic, "unknown compression " + std::to_string(static_cast<int>(compression_)));
     const std::int64_t table = io->dataTablePosition();
     table_position_ = table;
-    data_end_ = table > 0 && static_cast<std::uint64_t>(table) <= source_.file_size() ? static_cast<std::uint64_t>(table)
-                                                                                      : source_.file_size();
-    if (io->infoNode()) parse_info(io->infoNode()->str());
+    if (source_.live())  // the packets end at the table, or with the stream
+      data_end_ = table > 0 ? static_cast<std::uint64_t>(table) : std::numeric_limits<std::uint64_t>::max();
+    else
+      data_end_ = table > 0 && static_cast<std::uint64_t>(table) <= source_.file_size() ? static_cast<std::uint64_t>(table)
+                                                                                         : source_.file_size();
+    if (io->infoNode()) parse_info(io->infoNode()->str(), magic + 4);
   }
 
   const std::vector<StreamDescription>& streams() const { return streams_; }
@@ -86,14 +100,21 @@ class Aedat4Container {
   bool next_packet(int stream_id, std::vector<std::uint8_t>& body, std::map<std::string, std::uint64_t>& skipped) {
     for (;;) {
       const std::uint64_t at = source_.offset();
-      if (at >= data_end_) return false;
+      if (at >= data_end_) {
+        if (source_.live()) drain();
+        return false;
+      }
       const std::size_t have = source_.fill(8);
+      if (have == 0 && source_.live()) return false;  // the sender closed the stream between packets
       if (have < 8) fail(at, "truncated packet header: " + std::to_string(have) + " of 8 bytes");
       const auto id = static_cast<std::int32_t>(load_le32(source_.data()));
       const auto size = static_cast<std::int32_t>(load_le32(source_.data() + 4));
       if (size < 0 || at + 8 + static_cast<std::uint64_t>(size) > data_end_)
         fail(at, "packet of stream " + std::to_string(id) + " declares " + std::to_string(size) +
                      " bytes, past the end of the packets at " + std::to_string(data_end_));
+      if (source_.live() && static_cast<std::uint64_t>(size) > kMaxPacketBytes)
+        fail(at, "packet of stream " + std::to_string(id) + " declares " + std::to_string(size) + " bytes, more than " +
+                     std::to_string(kMaxPacketBytes) + " that any packet holds");
       source_.consume(8);
       if (id != stream_id) {
         skipped[type_of(id) + " packets"] += 1;
@@ -102,7 +123,7 @@ class Aedat4Container {
       }
       body_offset_ = at + 8;
       const auto n = static_cast<std::size_t>(size);
-      if (source_.fill(n) < n) fail(at + 8, "packet body truncated by end of file");
+      if (source_.fill(n) < n) fail(at + 8, "packet body truncated by end of stream");
       decompress(source_.data(), n, body);
       source_.consume(n);
       return true;
@@ -152,15 +173,21 @@ class Aedat4Container {
     }
   }
 
+  // A piped file's table follows its packets; reading on to the end lets the sender finish
+  // writing rather than meet a closed pipe.
+  void drain() {
+    while (source_.fill(1) > 0) source_.consume(source_.available());
+  }
+
   std::string type_of(int id) const {
     for (const auto& s : streams_)
       if (s.id == id) return s.type;
     return "undeclared-stream";
   }
 
-  void parse_info(const std::string& xml) {
+  void parse_info(const std::string& xml, std::uint64_t at) {
     pugi::xml_document doc;
-    if (!doc.load_string(xml.c_str())) fail(kMagicSize + 4, "infoNode is not valid XML");
+    if (!doc.load_string(xml.c_str())) fail(at, "infoNode is not valid XML");
     const pugi::xml_node out_info = doc.child("dv").find_child_by_attribute("node", "name", "outInfo");
     for (const pugi::xml_node node : out_info.children("node")) {
       StreamDescription s;
@@ -186,8 +213,9 @@ class Aedat4Container {
 class Aedat4Reader final : public ReaderBase {
  public:
   Aedat4Reader(const std::string& path, const ReaderOptions& options)
-      : ReaderBase(path, Format::aedat4, options), container_(path, options.buffer_bytes) {
+      : ReaderBase(path, Format::aedat4, options), container_(path, options.buffer_bytes, options.stop) {
     file_size_ = container_.source().file_size();
+    live_ = container_.source().live();
     streams_ = container_.streams();
     const auto stream = container_.find_stream("EVTS", options.aedat4_stream);
     if (!stream)
@@ -255,24 +283,33 @@ std::string info_xml(const Geometry& g, const std::string& compression, const st
          "</dv>\n";
 }
 
+// Writes a file (magic, IOHeader, packets, then the seek table, patched into the header), standard
+// output (the same without the table, which needs seeking), or serves the network stream
+// (IOHeader and packets, no magic and no table).
 class Aedat4Writer final : public EventWriter {
  public:
   Aedat4Writer(const std::string& path, const WriterOptions& options)
-      : sink_(path), geometry_(options.geometry), compression_(static_cast<aedat4::CompressionType>(options.aedat4_compression)) {
+      : path_(path), geometry_(options.geometry), compression_(static_cast<aedat4::CompressionType>(options.aedat4_compression)) {
     std::string camera;
     for (char c : options.camera_name)
       if (std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-') camera.push_back(c);
     info_ = info_xml(geometry_, compression_name(compression_), camera.empty() ? "evdenoise" : camera);
-    sink_.write(kMagic, kMagicSize);
     header_ = build_header(-1);
-    sink_.write(header_.data(), header_.size());
+    if (endpoint_of(path) == Endpoint::tcp_listen) {
+      server_ = std::make_unique<PacketServer>(path, header_, options.client_buffer_bytes, options.max_clients);
+      server_->wait_for_clients(options.wait_clients, options.stop);
+    } else {
+      sink_.emplace(path);
+      sink_->write(kMagic, kMagicSize);
+      sink_->write(header_.data(), header_.size());
+    }
     pending_.reserve(kEventsPerPacket);
   }
 
   void write(const EventChunk& chunk) override {
     for (const Event& e : chunk.events) {
-      check_event(sink_.path(), geometry_, e, events_written_);
-      if (e.t < previous_t_) throw FormatError(sink_.path(), events_written_, "events must come in time order", "event index");
+      check_event(path_, geometry_, e, events_written_);
+      if (e.t < previous_t_) throw FormatError(path_, events_written_, "events must come in time order", "event index");
       previous_t_ = e.t;
       pending_.push_back(e);
       ++events_written_;
@@ -280,10 +317,23 @@ class Aedat4Writer final : public EventWriter {
     }
   }
 
+  void flush() override {
+    write_packet();
+    if (sink_) sink_->flush_through();
+  }
+
   void close() override {
     if (closed_) return;
     closed_ = true;
     write_packet();
+    if (server_) {
+      server_->close();
+      return;
+    }
+    if (!sink_->seekable()) {
+      sink_->close();
+      return;
+    }
     flatbuffers::FlatBufferBuilder fbb;
     std::vector<flatbuffers::Offset<aedat4::FileDataDefinition>> entries;
     for (const auto& d : table_) {
@@ -291,14 +341,14 @@ class Aedat4Writer final : public EventWriter {
       entries.push_back(aedat4::CreateFileDataDefinition(fbb, d.offset, &info, d.count, d.first_t, d.last_t));
     }
     fbb.FinishSizePrefixed(aedat4::CreateFileDataTable(fbb, fbb.CreateVector(entries)), "FTAB");
-    const std::uint64_t table_at = sink_.offset();
+    const std::uint64_t table_at = sink_->offset();
     const auto body = compress(fbb.GetBufferPointer(), fbb.GetSize());
-    sink_.write(body.data(), body.size());
+    sink_->write(body.data(), body.size());
     const auto header = build_header(static_cast<std::int64_t>(table_at));
     if (header.size() != header_.size())
-      throw FormatError(sink_.path(), kMagicSize, "rebuilt IOHeader changed length; cannot patch it in place");
-    sink_.patch(kMagicSize, header.data(), header.size());
-    sink_.close();
+      throw FormatError(path_, kMagicSize, "rebuilt IOHeader changed length; cannot patch it in place");
+    sink_->patch(kMagicSize, header.data(), header.size());
+    sink_->close();
   }
 
  private:
@@ -339,14 +389,23 @@ class Aedat4Writer final : public EventWriter {
     std::uint8_t header[8];
     store_le32(header, 0);
     store_le32(header + 4, static_cast<std::uint32_t>(body.size()));
-    sink_.write(header, 8);
-    table_.push_back({static_cast<std::int64_t>(sink_.offset()), static_cast<std::int32_t>(body.size()),
-                      static_cast<std::int64_t>(pending_.size()), pending_.front().t, pending_.back().t});
-    sink_.write(body.data(), body.size());
+    if (server_) {  // one message, so that a client joins between packets
+      auto message = std::make_shared<std::vector<std::uint8_t>>(8 + body.size());
+      std::memcpy(message->data(), header, 8);
+      std::memcpy(message->data() + 8, body.data(), body.size());
+      server_->broadcast(std::move(message));
+    } else {
+      sink_->write(header, 8);
+      table_.push_back({static_cast<std::int64_t>(sink_->offset()), static_cast<std::int32_t>(body.size()),
+                        static_cast<std::int64_t>(pending_.size()), pending_.front().t, pending_.back().t});
+      sink_->write(body.data(), body.size());
+    }
     pending_.clear();
   }
 
-  FileSink sink_;
+  std::string path_;
+  std::optional<FileSink> sink_;
+  std::unique_ptr<PacketServer> server_;
   Geometry geometry_;
   aedat4::CompressionType compression_;
   std::string info_;

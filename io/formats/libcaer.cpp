@@ -24,8 +24,9 @@ PolarityRecord decode_polarity(std::uint32_t data) {
 class LibcaerStreamReader final : public ReaderBase {
  public:
   LibcaerStreamReader(const std::string& path, const ReaderOptions& options)
-      : ReaderBase(path, Format::libcaer, options), source_(path, options.buffer_bytes), unwrap_(31) {
+      : ReaderBase(path, Format::libcaer, options), source_(path, options.buffer_bytes, options.stop), unwrap_(31) {
     file_size_ = source_.file_size();
+    live_ = source_.live();
     settle_geometry({}, "headerless libcaer records");
   }
   std::uint64_t bytes_read() const override { return source_.offset(); }
@@ -33,7 +34,7 @@ class LibcaerStreamReader final : public ReaderBase {
  private:
   void decode(EventChunk& out, std::size_t max_events) override {
     const std::size_t want = std::min<std::size_t>(8 * max_events, 1 << 16);
-    const std::size_t have = source_.fill(want);
+    const std::size_t have = source_.fill_some(8, want);
     if (have < 8) {
       if (have > 0) fail(source_.offset(), "truncated record: " + std::to_string(have) + " of 8 bytes before end of file");
       finished_ = true;
@@ -80,8 +81,9 @@ const char* caer_type_name(int type) {
 class Aedat3Reader final : public ReaderBase {
  public:
   Aedat3Reader(const std::string& path, const ReaderOptions& options)
-      : ReaderBase(path, Format::aedat3, options), source_(path, options.buffer_bytes) {
+      : ReaderBase(path, Format::aedat3, options), source_(path, options.buffer_bytes, options.stop) {
     file_size_ = source_.file_size();
+    live_ = source_.live();
     const std::string first = source_.read_line();
     if (first.rfind("#!AER-DAT3.", 0) != 0) fail(0, "no '#!AER-DAT3.x' line");
     flip_y_ = first.rfind("#!AER-DAT3.0", 0) == 0;  // AEDAT 3.0 has a lower-left origin

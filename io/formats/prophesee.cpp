@@ -110,8 +110,9 @@ struct WordCounts {
 class RawReader final : public ReaderBase {
  public:
   RawReader(const std::string& path, Format forced, const ReaderOptions& options)
-      : ReaderBase(path, forced, options), source_(path, options.buffer_bytes) {
+      : ReaderBase(path, forced, options), source_(path, options.buffer_bytes, options.stop) {
     file_size_ = source_.file_size();
+    live_ = source_.live();
     const PercentHeader h = read_percent_header(source_);
     if (h.evt21) fail(0, "EVT 2.1 is not supported (EVT 2.0 and 3.0 are)");
     if (h.present && h.format == Format::unknown)
@@ -147,7 +148,8 @@ class RawReader final : public ReaderBase {
         "IMU words", "OTHERS words", "CONTINUED words"};
     const std::size_t target = out.size() + max_events;
     while (out.size() < target) {
-      const std::size_t have = source_.fill(std::min<std::size_t>(4 * (target - out.size()), 1 << 16));
+      if (live_ && !out.empty() && !source_.readable(4)) return;
+      const std::size_t have = source_.fill_some(4, std::min<std::size_t>(4 * (target - out.size()), 1 << 16));
       if (have < 4) {
         if (have) fail_partial_word(have, 4);
         counts_.flush_into(stats_, names);
@@ -191,7 +193,8 @@ class RawReader final : public ReaderBase {
         "OTHERS words", "CONTINUED_12 words"};
     const std::size_t target = out.size() + max_events;
     while (out.size() < target) {
-      const std::size_t have = source_.fill(std::min<std::size_t>(2 * (target - out.size()), 1 << 16));
+      if (live_ && !out.empty() && !source_.readable(2)) return;
+      const std::size_t have = source_.fill_some(2, std::min<std::size_t>(2 * (target - out.size()), 1 << 16));
       if (have < 2) {
         if (have) fail_partial_word(have, 2);
         counts_.flush_into(stats_, names);
@@ -343,6 +346,8 @@ class Evt2Writer final : public EventWriter {
     sink_.write(bytes.data(), bytes.size());
   }
 
+  void flush() override { sink_.flush_through(); }
+
   void close() override {
     if (!header_written_) write_header(EventChunk{});
     sink_.close();
@@ -372,8 +377,9 @@ class Evt2Writer final : public EventWriter {
 class DatReader final : public ReaderBase {
  public:
   DatReader(const std::string& path, const ReaderOptions& options)
-      : ReaderBase(path, Format::dat, options), source_(path, options.buffer_bytes), unwrap_(32) {
+      : ReaderBase(path, Format::dat, options), source_(path, options.buffer_bytes, options.stop), unwrap_(32) {
     file_size_ = source_.file_size();
+    live_ = source_.live();
     const PercentHeader h = read_percent_header(source_);
     if (!h.present || !h.dat_version2) fail(0, "no '% Version 2' header line: not a Prophesee DAT file");
     time_origin_ = h.time_origin;
@@ -390,7 +396,7 @@ class DatReader final : public ReaderBase {
 
  private:
   void decode(EventChunk& out, std::size_t max_events) override {
-    const std::size_t have = source_.fill(std::min<std::size_t>(8 * max_events, 1 << 16));
+    const std::size_t have = source_.fill_some(8, std::min<std::size_t>(8 * max_events, 1 << 16));
     if (have < 8) {
       if (have) fail(source_.offset(), "truncated record: " + std::to_string(have) + " of 8 bytes before end of file");
       finished_ = true;
@@ -434,6 +440,8 @@ class DatWriter final : public EventWriter {
     }
     sink_.write(bytes.data(), bytes.size());
   }
+
+  void flush() override { sink_.flush_through(); }
 
   void close() override {
     if (!header_written_) write_header(EventChunk{});

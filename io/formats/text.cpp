@@ -76,9 +76,10 @@ bool parse_seconds(std::string_view s, std::int64_t& us) {
 class TextReader final : public ReaderBase {
  public:
   TextReader(const std::string& path, Format format, const ReaderOptions& options)
-      : ReaderBase(path, format, options), source_(path, options.buffer_bytes),
+      : ReaderBase(path, format, options), source_(path, options.buffer_bytes, options.stop),
         comma_(format == Format::csv ? ',' : '\0') {
     file_size_ = source_.file_size();
+    live_ = source_.live();
     Geometry from_file;
     std::string_view line;
     while (source_.next_line(line)) {
@@ -122,6 +123,7 @@ class TextReader final : public ReaderBase {
     std::string_view line;
     const std::size_t target = out.size() + max_events;
     while (out.size() < target) {
+      if (live_ && !out.empty() && !source_.readable(1)) return;
       if (!source_.next_line(line)) {
         finished_ = true;
         return;
@@ -235,6 +237,8 @@ class TextWriter final : public EventWriter {
     }
     sink_.write(text);
   }
+
+  void flush() override { sink_.flush_through(); }
 
   void close() override {
     if (!header_written_) write(EventChunk{});

@@ -42,4 +42,11 @@ Format detect_format_by_extension(std::string_view path);
 // Content first, then extension; Format::unknown when neither says.
 Format detect_format(const std::string& path);
 
+// Where events are read from or written to: a file; "-", standard input or output; a server of
+// the DV network stream to connect to, "tcp://HOST:PORT"; or, for output, a server to be,
+// "tcp-listen://HOST:PORT" (docs/network-protocol.md). Pipes and sockets are live: read in the
+// pieces that arrive, written chunk by chunk.
+enum class Endpoint { file, standard_stream, tcp_connect, tcp_listen };
+Endpoint endpoint_of(std::string_view location);
+
 }  // namespace evd

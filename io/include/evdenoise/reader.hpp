@@ -11,8 +11,12 @@
 // - Bad input raises FormatError naming the file, the byte offset and the fault, but only after
 //   every event decoded before the fault has been delivered: read() first returns those events,
 //   then the next read() throws.
+// - Live sources ("-" for standard input, "tcp://HOST:PORT" for a DV network server; see
+//   Endpoint in format.hpp): read() returns the events that have arrived rather than waiting for
+//   a full chunk, and the stream ends cleanly when the sender closes it.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <map>
 #include <memory>
@@ -42,6 +46,9 @@ struct ReaderOptions {
   // geometry_given() is then false and geometry() the widest the coordinates can take (32767 x
   // 32767), so that every event is passed on and its x and y ranges can be observed.
   bool geometry_optional = false;
+  // When set (e.g. by a SIGINT handler), a read waiting on a pipe or socket gives up within
+  // 0.1 s and the stream ends there, cleanly.
+  const std::atomic<bool>* stop = nullptr;
 };
 
 // One stream of a multi-stream file (AEDAT 4.0, AEDAT 3.1 sources).
@@ -78,6 +85,8 @@ class EventReader {
   // False when neither the file nor the options gave a geometry (ReaderOptions::geometry_optional).
   bool geometry_given() const { return geometry_given_; }
   bool has_labels() const { return has_labels_; }
+  // A pipe or socket: no size, no seeking, events as they arrive.
+  bool live() const { return live_; }
   const ReadStats& stats() const { return stats_; }
   const std::vector<StreamDescription>& streams() const { return streams_; }
   std::uint64_t file_size() const { return file_size_; }
@@ -100,6 +109,7 @@ class EventReader {
   std::vector<StreamDescription> streams_;
   std::uint64_t file_size_ = 0;
   bool finished_ = false;
+  bool live_ = false;
 
  private:
   std::unique_ptr<FormatError> pending_error_;

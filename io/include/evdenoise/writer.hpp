@@ -3,8 +3,14 @@
 // Promises: what a writer writes, the matching reader reads back identically (events, and labels
 // where the format holds them). Coordinates outside the geometry, and times a format cannot
 // represent, are refused with FormatError (naming the event index), never silently altered.
+// Besides files: "-" writes to standard output (every format but HDF5 and MAT; AEDAT 4.0 then
+// has no seek table), and "tcp-listen://HOST:PORT" serves AEDAT 4.0 as the DV network stream to
+// any number of clients (docs/network-protocol.md): each gets the IOHeader, then every packet
+// sent after it joined; one that falls `client_buffer_bytes` behind is dropped with a message
+// and never slows the others.
 #pragma once
 
+#include <atomic>
 #include <memory>
 #include <string>
 
@@ -22,6 +28,12 @@ struct WriterOptions {
   bool write_labels = true;         // where the format can hold them
   Aedat4Compression aedat4_compression = Aedat4Compression::lz4;
   std::string camera_name = "evdenoise";
+  // tcp-listen:// only: the constructor waits for this many clients before it returns, so that
+  // a replay loses nothing; `stop` (e.g. set by a SIGINT handler) ends the wait.
+  int wait_clients = 1;
+  std::size_t client_buffer_bytes = std::size_t{64} << 20;
+  int max_clients = 10;
+  const std::atomic<bool>* stop = nullptr;
 };
 
 class EventWriter {
@@ -29,6 +41,9 @@ class EventWriter {
   virtual ~EventWriter() = default;
   // Chunks must come in time order; labels are written when the chunk has them.
   virtual void write(const EventChunk& chunk) = 0;
+  // Sends what has been written on now (a pipe, a network client) instead of when a buffer
+  // fills: for live outputs, after every chunk. Files need not call it.
+  virtual void flush() {}
   // Finishes the file (tables, patched headers). Must be called; a writer destroyed open leaves
   // an incomplete file.
   virtual void close() = 0;

@@ -1,0 +1,121 @@
+#include "io/detail/socket.hpp"
+
+#include <arpa/inet.h>
+#include <cerrno>
+#include <cstring>
+#include <netdb.h>
+#include <netinet/in.h>
+#include <netinet/tcp.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <evdenoise/error.hpp>
+#include <evdenoise/format.hpp>
+
+namespace evd::detail {
+namespace {
+
+struct HostPort {
+  std::string host, port;
+};
+
+HostPort split(const std::string& url) {
+  const std::size_t scheme = url.find("://");
+  const std::string rest = scheme == std::string::npos ? url : url.substr(scheme + 3);
+  HostPort hp;
+  if (!rest.empty() && rest[0] == '[') {  // [IPv6]:PORT
+    const std::size_t close = rest.find(']');
+    if (close != std::string::npos && close + 1 < rest.size() && rest[close + 1] == ':') {
+      hp.host = rest.substr(1, close - 1);
+      hp.port = rest.substr(close + 2);
+    }
+  } else if (const std::size_t colon = rest.rfind(':'); colon != std::string::npos) {
+    hp.host = rest.substr(0, colon);
+    hp.port = rest.substr(colon + 1);
+  }
+  if (hp.port.empty() || hp.port.find_first_not_of("0123456789") != std::string::npos)
+    throw FormatError(url, 0, "not an address of the form tcp://HOST:PORT");
+  return hp;
+}
+
+struct AddressList {
+  addrinfo* head = nullptr;
+  ~AddressList() {
+    if (head) freeaddrinfo(head);
+  }
+};
+
+AddressList resolve(const std::string& url, const HostPort& hp, bool passive) {
+  addrinfo hints{};
+  hints.ai_family = AF_UNSPEC;
+  hints.ai_socktype = SOCK_STREAM;
+  if (passive) hints.ai_flags = AI_PASSIVE;
+  AddressList list;
+  const int rc = getaddrinfo(hp.host.empty() ? nullptr : hp.host.c_str(), hp.port.c_str(), &hints, &list.head);
+  if (rc != 0) throw FormatError(url, 0, std::string("cannot resolve the host: ") + gai_strerror(rc));
+  return list;
+}
+
+}  // namespace
+
+int connect_tcp(const std::string& url) {
+  const HostPort hp = split(url);
+  const AddressList list = resolve(url, hp, false);
+  int error = 0;
+  for (const addrinfo* a = list.head; a; a = a->ai_next) {
+    const int fd = ::socket(a->ai_family, a->ai_socktype | SOCK_CLOEXEC, a->ai_protocol);
+    if (fd < 0) {
+      error = errno;
+      continue;
+    }
+    if (::connect(fd, a->ai_addr, a->ai_addrlen) == 0) {
+      const int one = 1;
+      ::setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
+      return fd;
+    }
+    error = errno;
+    ::close(fd);
+  }
+  throw FormatError(url, 0, "cannot connect: " + std::string(std::strerror(error)));
+}
+
+int listen_tcp(const std::string& url, int backlog) {
+  const HostPort hp = split(url);
+  const AddressList list = resolve(url, hp, true);
+  int error = 0;
+  for (const addrinfo* a = list.head; a; a = a->ai_next) {
+    const int fd = ::socket(a->ai_family, a->ai_socktype | SOCK_CLOEXEC, a->ai_protocol);
+    if (fd < 0) {
+      error = errno;
+      continue;
+    }
+    const int one = 1;
+    ::setsockopt(fd, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one);
+    if (::bind(fd, a->ai_addr, a->ai_addrlen) == 0 && ::listen(fd, backlog) == 0) return fd;
+    error = errno;
+    ::close(fd);
+  }
+  throw FormatError(url, 0, "cannot listen: " + std::string(std::strerror(error)));
+}
+
+int local_port(int fd) {
+  sockaddr_storage address{};
+  socklen_t length = sizeof address;
+  if (::getsockname(fd, reinterpret_cast<sockaddr*>(&address), &length) != 0) return -1;
+  if (address.ss_family == AF_INET) return ntohs(reinterpret_cast<const sockaddr_in*>(&address)->sin_port);
+  if (address.ss_family == AF_INET6) return ntohs(reinterpret_cast<const sockaddr_in6*>(&address)->sin6_port);
+  return -1;
+}
+
+std::string peer_name(int fd) {
+  sockaddr_storage address{};
+  socklen_t length = sizeof address;
+  if (::getpeername(fd, reinterpret_cast<sockaddr*>(&address), &length) != 0) return "unknown peer";
+  char host[NI_MAXHOST], port[NI_MAXSERV];
+  if (getnameinfo(reinterpret_cast<const sockaddr*>(&address), length, host, sizeof host, port, sizeof port,
+                  NI_NUMERICHOST | NI_NUMERICSERV) != 0)
+    return "unknown peer";
+  return std::string(host) + ":" + port;
+}
+
+}  // namespace evd::detail
