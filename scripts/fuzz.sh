@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
-# Builds the libFuzzer targets with clang (ASan + UBSan) and runs each reader's fuzzer from a seed
-# corpus of small valid files: a fixed random seed and a fixed number of inputs, capped at
-# SECONDS, so that a CI run is repeatable; FUZZ_SEED and FUZZ_RUNS change them for longer hunts
-# by hand. Usage: scripts/fuzz.sh [SECONDS_PER_READER]
+# Builds the libFuzzer targets with clang (ASan + UBSan) and runs each reader's fuzzer, and the
+# network stream's, from a seed corpus of small valid files: a fixed random seed and a fixed
+# number of inputs, capped at SECONDS, so that a CI run is repeatable; FUZZ_SEED and FUZZ_RUNS
+# change them for longer hunts by hand. Usage: scripts/fuzz.sh [SECONDS_PER_READER]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${1:-20}
@@ -27,6 +27,8 @@ fi
 for ext in txt csv aedat raw dat h5 mat; do
   "$cli" convert "$seeds/gen.aedat4" "$seeds/gen.$ext" >/dev/null
 done
+# What the network output sends: the AEDAT 4.0 stream without its magic line (and without a table).
+"$cli" convert "$seeds/gen.aedat4" - --to aedat4 2>/dev/null | tail -c +15 > "$seeds/gen.network"
 head_of() { [ -f "$1" ] && head -c "$2" "$1" > "$3" || true; }
 data=../shared/data
 head_of "$data/prophesee-expelliarmus/evt3_test_pedestrians.raw" 4000 "$seeds/ped.evt3"
@@ -38,12 +40,12 @@ seed_for() {
   case "$1" in
     text) echo gen.txt ;; csv) echo gen.csv ;; aedat2) echo "gen.aedat edvs.aedat" ;; aedat3) echo "" ;;
     aedat4) echo gen.aedat4 ;; evt2) echo gen.raw ;; evt3) echo ped.evt3 ;; dat) echo "gen.dat ncars.dat" ;;
-    hdf5) echo gen.h5 ;; mat) echo gen.mat ;; libcaer) echo roll.libcaer ;;
+    hdf5) echo gen.h5 ;; mat) echo gen.mat ;; libcaer) echo roll.libcaer ;; network) echo gen.network ;;
   esac
 }
 
 failed=0
-for format in text csv aedat2 aedat3 aedat4 evt2 evt3 dat hdf5 mat libcaer; do
+for format in text csv aedat2 aedat3 aedat4 evt2 evt3 dat hdf5 mat libcaer network; do
   corpus="$build/corpus/$format"
   rm -rf "$corpus"  # the fuzzer adds to its corpus: start each run from the seeds alone
   mkdir -p "$corpus"

@@ -27,7 +27,7 @@ tbb_tsan=$(scripts/onetbb-tsan.sh build-tsan-onetbb)
 scripts/build.sh build-tsan -DEVD_SANITIZE=thread -DEVD_WITH_TORCH=OFF -DTBB_DIR="$tbb_tsan" \
   -DEVD_BUILD_BENCHMARKS=OFF -DEVD_BUILD_EXAMPLES=OFF
 TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 \
-  ctest --test-dir build-tsan --output-on-failure -j2 -R '^Denoiser[./]'
+  ctest --test-dir build-tsan --output-on-failure -j2 -R '^(Denoiser|NetworkStream)[./]'
 
 echo "[test] 4/4 fuzzing every reader: a fixed seed, 150000 inputs each, at most ${fuzz_seconds}s (build-fuzz/)"
 scripts/fuzz.sh "$fuzz_seconds"

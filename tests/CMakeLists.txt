@@ -14,6 +14,7 @@ add_executable(evdenoise_tests
   io/evt3_test.cpp
   io/hdf5_test.cpp
   io/aedat4_test.cpp
+  io/network_test.cpp
   io/fuzz_regressions_test.cpp
   io/picture_test.cpp
   model/golden_test.cpp
@@ -38,7 +39,8 @@ add_executable(evdenoise_tests
   pipeline/latency_histogram_test.cpp
   pipeline/embedding_api_test.cpp
   pipeline/evaluation_test.cpp
-  app/programs_test.cpp)
+  app/programs_test.cpp
+  app/live_streams_test.cpp)
 target_link_libraries(evdenoise_tests PRIVATE evdenoise::lab GTest::gtest_main ${HDF5_C_LIBRARIES} nlohmann_json::nlohmann_json)
 target_include_directories(evdenoise_tests PRIVATE ${HDF5_INCLUDE_DIRS})
 target_compile_definitions(evdenoise_tests PRIVATE

@@ -49,6 +49,9 @@ std::string write_events(const std::string& path, const EventChunk& events, cons
                          Aedat4Compression compression = Aedat4Compression::lz4);
 void write_bytes(const std::string& path, const std::string& bytes);
 
+// A TCP port of 127.0.0.1 that was free a moment ago, for a server the code under test opens.
+int free_port();
+
 // Runs a shell command; returns its exit status. With `output`, its standard output is captured
 // there (otherwise discarded).
 int run_command(const std::string& command, std::string* output = nullptr);

@@ -1,4 +1,5 @@
-# tests/fuzz/: one libFuzzer target per reader (clang only; configure with EVD_BUILD_FUZZERS=ON).
+# tests/fuzz/: one libFuzzer target per reader, and one for the network stream's framing (clang only;
+# configure with EVD_BUILD_FUZZERS=ON).
 foreach(format text csv aedat2 aedat3 aedat4 evt2 evt3 dat hdf5 mat libcaer)
   add_executable(fuzz_${format} reader_fuzzer.cpp)
   target_compile_definitions(fuzz_${format} PRIVATE EVD_FUZZ_FORMAT=${format})
@@ -11,3 +12,8 @@ foreach(format text csv aedat2 aedat3 aedat4 evt2 evt3 dat hdf5 mat libcaer)
     target_compile_definitions(fuzz_${format} PRIVATE EVD_FUZZ_LINKS_HDF5_COMPONENT=1)
   endif()
 endforeach()
+
+add_executable(fuzz_network network_fuzzer.cpp)
+target_compile_options(fuzz_network PRIVATE -fsanitize=fuzzer)
+target_link_options(fuzz_network PRIVATE -fsanitize=fuzzer)
+target_link_libraries(fuzz_network PRIVATE evdenoise_io)

@@ -1,0 +1,134 @@
+// The programs on live streams (issue 16): a filter between two pipes, a replay served on the
+// network and filtered by one client or two, and SIGINT in the middle of a live stream. Each
+// compares the decisions with those of the same recording filtered file to file.
+#include <gtest/gtest.h>
+
+#include <string>
+#include <vector>
+
+#include <evdenoise/reader.hpp>
+
+#include "tests/support.hpp"
+
+namespace evd::test {
+namespace {
+
+const std::string kCli = EVD_CLI_PATH;
+
+// The recordings to replay: a generated one always, and the DAVIS346 demo when ../shared has it.
+std::vector<std::string> recordings(const ScratchDir& dir) {
+  std::vector<std::string> out = {dir.file("generated.aedat4")};
+  EXPECT_EQ(run_cli("generate " + out[0] + " --duration 1"), 0);
+  if (const std::string demo = shared_data("emlb-demo-davis346/demo-01.aedat4"); !demo.empty()) out.push_back(demo);
+  return out;
+}
+
+// The file-to-file run: its decisions file.
+std::string decisions_of_file_run(const ScratchDir& dir, const std::string& recording) {
+  const std::string decisions = dir.file("file-run.decisions");
+  EXPECT_EQ(run_cli("filter '" + recording + "' " + dir.file("file-run.txt") + " --decisions " + decisions), 0);
+  return read_bytes(decisions);
+}
+
+// Compares without printing megabytes: sizes, and the first line that differs.
+void expect_same_text(const std::string& got, const std::string& want) {
+  if (got == want) return;
+  std::size_t at = 0;
+  while (at < got.size() && at < want.size() && got[at] == want[at]) ++at;
+  const std::size_t line_start = want.rfind('\n', at == 0 ? 0 : at - 1);
+  const std::size_t from = line_start == std::string::npos ? 0 : line_start + 1;
+  ADD_FAILURE() << got.size() << " bytes against " << want.size() << "; first difference at byte " << at << ", in the line\n"
+                << want.substr(from, want.find('\n', from) - from) << "\ngot\n" << got.substr(from, got.find('\n', from) - from);
+}
+
+// Starts `command` in the background with its stderr in `log`, and waits until the log says
+// the server listens.
+std::string serve(const std::string& command, const std::string& log) {
+  return command + " 2> " + log + " > /dev/null & server=$!; for i in $(seq 200); do grep -q serving " + log +
+         " && break; sleep 0.05; done; ";
+}
+
+TEST(LiveStreams, AFilterBetweenTwoPipesDecidesAsTheFileRunDoes) {
+  ScratchDir dir;
+  for (const std::string& recording : recordings(dir)) {
+    SCOPED_TRACE(recording);
+    const std::string file_decisions = decisions_of_file_run(dir, recording);
+    ASSERT_GT(file_decisions.size(), 1000u);
+    const std::string piped = dir.file("piped.decisions");
+    std::string kept;
+    ASSERT_EQ(run_command("cat '" + recording + "' | " + kCli + " filter - - --format aedat4 --to text --decisions " + piped +
+                              " 2>/dev/null",
+                          &kept),
+              0);
+    expect_same_text(read_bytes(piped), file_decisions);
+    expect_same_text(kept, read_bytes(dir.file("file-run.txt")));
+  }
+}
+
+TEST(LiveStreams, AReplayServedOnTheNetworkIsDecidedAsTheFileIs) {
+  ScratchDir dir;
+  for (const std::string& recording : recordings(dir)) {
+    SCOPED_TRACE(recording);
+    const std::string file_decisions = decisions_of_file_run(dir, recording);
+    const std::string url = "127.0.0.1:" + std::to_string(free_port());
+    const std::string script = serve(kCli + " convert '" + recording + "' tcp-listen://" + url + " --realtime 4", dir.file("server.log")) +
+                               kCli + " filter tcp://" + url + " " + dir.file("net.aedat4") + " --decisions " +
+                               dir.file("net.decisions") + " 2>/dev/null; status=$?; wait $server; exit $((status + $?))";
+    ASSERT_EQ(run_command("bash -c '" + script + "'"), 0) << read_bytes(dir.file("server.log"));
+    expect_same_text(read_bytes(dir.file("net.decisions")), file_decisions);
+  }
+}
+
+TEST(LiveStreams, TwoClientsOfOneServerEachDecideAsTheFileRunDoes) {
+  ScratchDir dir;
+  const std::string recording = recordings(dir)[0];
+  const std::string file_decisions = decisions_of_file_run(dir, recording);
+  const std::string url = "127.0.0.1:" + std::to_string(free_port());
+  std::string script = serve(kCli + " convert " + recording + " tcp-listen://" + url + " --realtime 4 --wait-clients 2",
+                             dir.file("server.log"));
+  for (const char* client : {"a", "b"})
+    script += kCli + " filter tcp://" + url + " " + dir.file(std::string(client) + ".txt") + " --decisions " +
+              dir.file(std::string(client) + ".decisions") + " 2>/dev/null & ";
+  script += "wait";
+  ASSERT_EQ(run_command("bash -c '" + script + "'"), 0) << read_bytes(dir.file("server.log"));
+  expect_same_text(read_bytes(dir.file("a.decisions")), file_decisions);
+  expect_same_text(read_bytes(dir.file("b.decisions")), file_decisions);
+}
+
+// SIGINT in the middle of a live stream: the filter stops reading, decides what it has, and closes
+// its outputs complete: the AEDAT 4.0 file reads back whole (with its table), and holds exactly
+// the events the decisions file marks kept. The server stops on SIGTERM the same way.
+TEST(LiveStreams, SigintEndsAFilterWithItsOutputsComplete) {
+  ScratchDir dir;
+  const std::string recording = dir.file("long.aedat4");
+  ASSERT_EQ(run_cli("generate " + recording + " --duration 4"), 0);
+  const std::string url = "127.0.0.1:" + std::to_string(free_port());
+  const std::string out = dir.file("kept.aedat4"), decisions = dir.file("kept.decisions");
+  const std::string script =
+      serve(kCli + " convert " + recording + " tcp-listen://" + url + " --realtime", dir.file("server.log")) + kCli +
+      " filter tcp://" + url + " " + out + " --decisions " + decisions + " 2> " + dir.file("client.log") +
+      " > /dev/null & client=$!; sleep 1.5; kill -INT $client; wait $client; client_status=$?; kill -TERM $server; "
+      "wait $server; exit $((client_status * 16 + $?))";
+  ASSERT_EQ(run_command("bash -c '" + script + "'"), 0) << read_bytes(dir.file("client.log")) << read_bytes(dir.file("server.log"));
+  EXPECT_NE(read_bytes(dir.file("client.log")).find("stopped by a signal"), std::string::npos);
+  const EventChunk kept = read_all(out);
+  const EventChunk all = read_all(recording);
+  std::size_t lines = 0, kept_lines = 0;
+  const std::string text = read_bytes(decisions);
+  for (std::size_t at = text.find('\n') + 1; at < text.size(); at = text.find('\n', at) + 1) {
+    ++lines;
+    const std::size_t end = text.find('\n', at);
+    const std::string line = text.substr(at, end - at);
+    // "t x y p keep score": keep is the fifth field.
+    std::size_t field = 0, i = 0;
+    for (; i < line.size() && field < 4; ++i)
+      if (line[i] == ' ') ++field;
+    kept_lines += line[i] == '1';
+  }
+  EXPECT_GT(lines, 1000u) << "it ran for a while before the signal";
+  EXPECT_LT(lines, all.size()) << "the signal came before the stream's end";
+  EXPECT_EQ(kept.size(), kept_lines);
+}
+
+}  // namespace
+}  // namespace evd::test
