@@ -29,6 +29,14 @@ void DenoiserFlags::add_to(CLI::App& c) {
   c.add_option("--in-flight", in_flight, "chunks (of batch x shards events) inside the pipeline at most")->check(CLI::Range(1, 1 << 16))->capture_default_str();
   c.add_option("--deadline-us", deadline_us, "a partial micro-batch older than this is sent")->check(CLI::Range(0, 60'000'000))->capture_default_str();
   c.add_option("--threshold", threshold, "keep when p(real) >= this (default: the model's)")->check(CLI::Range(0.0, 1.0));
+  c.add_option("--overload", overload,
+               "when the source outruns the pipeline (batch mode): block (wait; the default for files), shed (decide what would "
+               "miss --max-latency-ms with --fallback; the default for live sources) or drop (remove it)")
+      ->check(CLI::IsMember({"block", "shed", "drop"}));
+  c.add_option("--max-latency-ms", max_latency_ms, "shed and drop: the budget from an event's arrival to its decision")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  c.add_option("--fallback", fallback, "shed: the filter that decides what the model cannot in time")->capture_default_str();
 }
 
 std::shared_ptr<const GnnTransformer> DenoiserFlags::load_model() const {
@@ -61,6 +69,10 @@ DenoiserConfig DenoiserFlags::config(const Geometry& geometry) const {
   c.chunks_in_flight = in_flight;
   c.deadline = std::chrono::microseconds(deadline_us);
   c.threshold = threshold;
+  const std::string policy = overload.empty() ? (live_source ? "shed" : "block") : overload;
+  c.overload = policy == "shed" ? Overload::shed : policy == "drop" ? Overload::drop : Overload::block;
+  c.max_latency = std::chrono::microseconds(static_cast<std::int64_t>(max_latency_ms * 1000));
+  c.fallback = fallback;
   return c;
 }
 

@@ -21,12 +21,14 @@
 namespace evd::app {
 namespace {
 
-// One line per input event: t x y p keep score.
+// One line per input event: t x y p keep score, and under an overload policy who decided
+// (m: the denoiser, s: shed to the fallback filter, d: dropped).
 class DecisionLog {
  public:
-  explicit DecisionLog(const std::string& path) : file_(std::fopen(path.c_str(), "w")), path_(path) {
+  DecisionLog(const std::string& path, bool overload_column)
+      : file_(std::fopen(path.c_str(), "w")), path_(path), overload_column_(overload_column) {
     if (!file_) throw FormatError(path, 0, "cannot create the decisions file");
-    std::fputs("# t x y p keep score\n", file_);
+    std::fputs(overload_column ? "# t x y p keep score by\n" : "# t x y p keep score\n", file_);
   }
   ~DecisionLog() {
     if (file_) std::fclose(file_);
@@ -35,8 +37,13 @@ class DecisionLog {
     char line[96];
     for (std::size_t i = 0; i < events.size(); ++i) {
       const Event& e = events[i];
-      const int n = std::snprintf(line, sizeof line, "%lld %d %d %d %d %.6f\n", static_cast<long long>(e.t), e.x, e.y, e.p,
-                                  decisions[i].keep, static_cast<double>(decisions[i].score));
+      int n = std::snprintf(line, sizeof line, "%lld %d %d %d %d %.6f", static_cast<long long>(e.t), e.x, e.y, e.p,
+                            decisions[i].keep, static_cast<double>(decisions[i].score));
+      if (overload_column_) {
+        line[n++] = ' ';
+        line[n++] = decisions[i].by == kShed ? 's' : decisions[i].by == kDropped ? 'd' : 'm';
+      }
+      line[n++] = '\n';
       std::fwrite(line, 1, static_cast<std::size_t>(n), file_);
     }
   }
@@ -44,6 +51,7 @@ class DecisionLog {
  private:
   std::FILE* file_;
   std::string path_;
+  bool overload_column_;
 };
 
 }  // namespace
@@ -75,7 +83,9 @@ Runner add_filter_command(CLI::App& app) {
     // The program may set TBB's global limit for itself: `threads` in all, this reading thread included.
     tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(a->denoiser.threads));
     const auto model = a->denoiser.load_model();
+    a->denoiser.live_source = reader->live();
     auto denoiser = a->denoiser.make(reader->geometry(), model);
+    const bool overload_policy = denoiser->config().overload != Overload::block;
     WriterOptions wo;
     if (!a->out_format.empty()) {
       const auto f = parse_format(a->out_format);
@@ -87,7 +97,7 @@ Runner add_filter_command(CLI::App& app) {
     auto writer = open_writer(a->out, wo);
     const bool live_output = endpoint_of(a->out) != Endpoint::file;
     std::unique_ptr<DecisionLog> log;
-    if (!a->decisions.empty()) log = std::make_unique<DecisionLog>(a->decisions);
+    if (!a->decisions.empty()) log = std::make_unique<DecisionLog>(a->decisions, overload_policy);
     EventChunk kept;
     // Labels wait here, in input order, for their decisions, which come from pipeline threads.
     std::mutex labels_mutex;
@@ -120,7 +130,9 @@ Runner add_filter_command(CLI::App& app) {
           pending_labels.insert(pending_labels.end(), chunk.labels.begin(), chunk.labels.end());
         }
         pacer.pace(chunk.events, [&](std::span<const Event> events) { denoiser->push(events); });
-        progress.update(reader->bytes_read(), denoiser->counts().in);
+        const DenoiserCounts now = denoiser->counts();
+        progress.update(reader->bytes_read(), now.in,
+                        overload_policy ? "shed " + std::to_string(now.shed) + " dropped " + std::to_string(now.dropped) : "");
       }
     } catch (const FormatError& e) {
       progress.finish();
@@ -143,6 +155,11 @@ Runner add_filter_command(CLI::App& app) {
                 static_cast<unsigned long long>(c.removed - c.invalid), static_cast<unsigned long long>(invalid),
                 static_cast<unsigned long long>(reader->stats().out_of_geometry), static_cast<unsigned long long>(c.invalid));
     std::fprintf(report, "decided by  %s\n", a->denoiser.describe(reader->geometry(), model).c_str());
+    if (overload_policy)
+      std::fprintf(report, "overload    %s at %.1f ms: %llu shed (decided by %s), %llu dropped\n",
+                   denoiser->config().overload == Overload::shed ? "shed" : "drop", a->denoiser.max_latency_ms,
+                   static_cast<unsigned long long>(c.shed), denoiser->config().fallback.c_str(),
+                   static_cast<unsigned long long>(c.dropped));
     if (reader->has_labels()) {
       const Measures m = measures(confusion);
       std::fprintf(report, "labels      TP %llu  FP %llu  TN %llu  FN %llu: accuracy %s, signal kept (TPR) %s, noise removed (TNR) %s\n",

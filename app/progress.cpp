@@ -11,7 +11,7 @@ Progress::Progress(std::string label, std::uint64_t total, std::string unit)
 
 Progress::~Progress() { finish(); }
 
-void Progress::update(std::uint64_t done, std::uint64_t items) {
+void Progress::update(std::uint64_t done, std::uint64_t items, const std::string& note) {
   if (!enabled_) return;
   const auto now = std::chrono::steady_clock::now();
   if (now - last_ < std::chrono::milliseconds(200)) return;
@@ -20,9 +20,12 @@ void Progress::update(std::uint64_t done, std::uint64_t items) {
   const double fraction = total_ ? static_cast<double>(done) / static_cast<double>(total_) : 0.0;
   const int bar = static_cast<int>(fraction * 30);
   const double rate = seconds > 0 ? static_cast<double>(items) / seconds : 0.0;
-  std::fprintf(stderr, "\r%s [%-30.*s] %5.1f%%  %llu %s  %.*f %s%s/s ", label_.c_str(), bar, "##############################",
-               100.0 * fraction, static_cast<unsigned long long>(items), unit_.c_str(), rate >= 1e6 ? 1 : 0,
-               rate >= 1e6 ? rate / 1e6 : rate, rate >= 1e6 ? "M " : "", unit_.c_str());
+  if (total_)
+    std::fprintf(stderr, "\r%s [%-30.*s] %5.1f%%", label_.c_str(), bar, "##############################", 100.0 * fraction);
+  else
+    std::fprintf(stderr, "\r%s", label_.c_str());
+  std::fprintf(stderr, "  %llu %s  %.*f %s%s/s %s ", static_cast<unsigned long long>(items), unit_.c_str(), rate >= 1e6 ? 1 : 0,
+               rate >= 1e6 ? rate / 1e6 : rate, rate >= 1e6 ? "M " : "", unit_.c_str(), note.c_str());
   std::fflush(stderr);
 }
 

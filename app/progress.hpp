@@ -12,7 +12,9 @@ class Progress {
   // `total` is in bytes read, or in items where nothing is read; `unit` names the items counted.
   Progress(std::string label, std::uint64_t total, std::string unit = "events");
   ~Progress();
-  void update(std::uint64_t done, std::uint64_t items);
+  // `note` ends the line (e.g. counts of shed events). With no total (a live stream) the line
+  // shows the count and the rate without a bar.
+  void update(std::uint64_t done, std::uint64_t items, const std::string& note = {});
   void finish();
 
  private:

@@ -12,6 +12,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <deque>
 #include <cmath>
 #include <optional>
 #include <map>
@@ -91,11 +92,25 @@ struct Denoiser::Impl {
   std::shared_ptr<RecyclingPool<WorkChunk>> chunk_pool = RecyclingPool<WorkChunk>::make();
   std::chrono::steady_clock::time_point pending_since;
   std::uint64_t next_chunk = 0;
+  std::uint64_t next_shard_chunk = 0;
   std::uint64_t next_event = 0;
   std::int64_t last_t = std::numeric_limits<std::int64_t>::min();
   std::uint64_t clamped = 0, invalid = 0;
 
   std::atomic<std::size_t> in_flight{0};  // chunks inside the graph
+
+  // Overload (shed, drop): the fallback filter sees every event, so that its history is whole
+  // when it has to decide; the producer keeps the arrival of each chunk the model still has.
+  std::unique_ptr<EventFilter> fallback;
+  std::vector<Decision> fallback_scratch;
+  struct Undecided {
+    std::uint64_t seq;
+    std::int64_t arrived_ns;
+  };
+  std::deque<Undecided> undecided;
+  std::atomic<std::uint64_t> next_delivered{0};  // every chunk below this seq has been delivered
+  std::int64_t pending_arrived_ns = 0;
+  std::uint64_t shed = 0, dropped = 0;
 
   Callback callback;
   moodycamel::ConcurrentQueue<Decision> decisions;
@@ -135,6 +150,7 @@ struct Denoiser::Impl {
         adaptive = std::make_unique<AdaptiveThreshold>(*operating_point, std::log(p / (1.f - p)));
       }
     }
+    if (config.overload == Overload::shed) fallback = make_filter(config.fallback, config.geometry);
     arena.execute([&] { build_graph(); });
     if (config.mode == Mode::batch && config.batch_size > 1)
       deadline_watch = std::jthread([this](std::stop_token stop) { watch_deadline(stop); });
@@ -144,11 +160,13 @@ struct Denoiser::Impl {
     graph = std::make_unique<flow::graph>();
     entry = std::make_unique<flow::broadcast_node<WorkChunkPtr>>(*graph);
     const auto by_seq = [](const WorkChunkPtr& c) { return static_cast<std::size_t>(c->seq); };
+    // The shards see every chunk but those decided early under overload: their own numbering.
+    const auto by_shard_seq = [](const WorkChunkPtr& c) { return static_cast<std::size_t>(c->shard_seq); };
     output_order = std::make_unique<flow::sequencer_node<WorkChunkPtr>>(*graph, by_seq);
     deliver = std::make_unique<flow::function_node<WorkChunkPtr>>(*graph, flow::serial, [this](const WorkChunkPtr& c) { finish(c); });
     flow::make_edge(*output_order, *deliver);
     if (filter) {
-      shard_order.push_back(std::make_unique<flow::sequencer_node<WorkChunkPtr>>(*graph, by_seq));
+      shard_order.push_back(std::make_unique<flow::sequencer_node<WorkChunkPtr>>(*graph, by_shard_seq));
       filter_node = std::make_unique<flow::function_node<WorkChunkPtr, WorkChunkPtr>>(*graph, flow::serial, [this](const WorkChunkPtr& c) {
         filter->decide(c->events, c->decisions);
         return c;
@@ -179,7 +197,7 @@ struct Denoiser::Impl {
           return part;
         });
     for (int s = 0; s < shard_count; ++s) {
-      shard_order.push_back(std::make_unique<flow::sequencer_node<WorkChunkPtr>>(*graph, by_seq));
+      shard_order.push_back(std::make_unique<flow::sequencer_node<WorkChunkPtr>>(*graph, by_shard_seq));
       ShardStage* stage = shards[static_cast<std::size_t>(s)].get();
       shard_nodes.push_back(std::make_unique<flow::function_node<WorkChunkPtr, ShardBatchesPtr>>(
           *graph, flow::serial, [stage](const WorkChunkPtr& c) { return stage->process(c); }));
@@ -215,7 +233,7 @@ struct Denoiser::Impl {
   }
 
   void finish(const WorkChunkPtr& c) {
-    if (adaptive) decide_adaptively(*c);
+    if (adaptive && !c->decided_early) decide_adaptively(*c);
     std::uint64_t k = 0;
     for (const Decision& d : c->decisions) k += d.keep;
     kept += k;
@@ -228,15 +246,66 @@ struct Denoiser::Impl {
     if (callback) callback(c->events, c->decisions);
     else decisions.enqueue_bulk(deliver_token, c->decisions.begin(), c->decisions.size());
     delivered += c->decisions.size();
+    next_delivered.store(c->seq + 1, std::memory_order_release);
     --in_flight;
   }
 
   std::size_t limit() const { return std::max<std::size_t>(1, config.chunks_in_flight); }
 
+  // Whether a chunk submitted now would wait past half the budget: the graph is full, or the
+  // oldest chunk the model has not decided arrived that long ago.
+  bool overloaded() {
+    const std::uint64_t done = next_delivered.load(std::memory_order_acquire);
+    while (!undecided.empty() && undecided.front().seq < done) undecided.pop_front();
+    if (in_flight >= limit()) return true;
+    const auto budget_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(config.max_latency).count();
+    return !undecided.empty() && now_ns() - undecided.front().arrived_ns > budget_ns / 2;
+  }
+
+  // Decides the chunk without the model and sends it to the output, in its place.
+  void relieve(const WorkChunkPtr& c) {
+    for (Decision& d : c->decisions) {
+      if (!d.valid) continue;
+      if (config.overload == Overload::drop) {
+        d.keep = 0;
+        d.score = 0.f;
+        d.by = kDropped;
+        ++dropped;
+      } else {
+        d.by = kShed;
+        ++shed;
+      }
+    }
+    c->decided_early = true;
+    ++in_flight;
+    graph->reserve_wait();
+    arena.enqueue([this, c] {
+      output_order->try_put(c);
+      graph->release_wait();
+    });
+  }
+
   void submit() {
     if (!pending || pending->events.empty()) return;
     WorkChunkPtr c = std::move(pending);
     pending.reset();
+    if (config.overload != Overload::block && config.mode == Mode::batch && workers > 0) {
+      const bool relieved = overloaded();
+      if (fallback) {
+        if (relieved) {
+          fallback->decide(c->events, c->decisions);
+        } else {
+          fallback_scratch.resize(c->events.size());
+          fallback->decide(c->events, fallback_scratch);
+        }
+      }
+      if (relieved) {
+        relieve(c);
+        return;
+      }
+      undecided.push_back({c->seq, pending_arrived_ns});
+    }
+    c->shard_seq = next_shard_chunk++;
     if (operating_point) place_probes(*c);
     if (meter) meter->measure(c->events, c->probes, c->measures, c->probe_measures);
     // Sequential mode runs each event through the graph on this thread, with nothing to hand
@@ -276,14 +345,17 @@ struct Denoiser::Impl {
     c.probe_scores.assign(c.probes.size(), 0.f);
   }
 
-  void push(std::span<const Event> events) {
+  // `arrived_ns` < 0: the events arrive now.
+  void push(std::span<const Event> events, std::int64_t arrived_ns) {
     std::lock_guard lock(producer);
+    const bool given = arrived_ns >= 0;
+    if (!given) arrived_ns = now_ns();
     // Each shard takes its share of a chunk: batch_size per shard fills the model's batches.
     const std::size_t chunk_size = config.mode == Mode::sequential ? 1 : config.batch_size * static_cast<std::size_t>(shard_count);
     const bool timing = recording;
     // Events handed over together enter the pipeline together; those after a submit() (which
     // may have waited for room) enter when it returns.
-    std::int64_t entered = timing ? now_ns() : 0;
+    std::int64_t entered = timing ? arrived_ns : 0;
     for (const Event& in : events) {
       if (!pending) {
         pending = chunk_pool->take();
@@ -293,6 +365,7 @@ struct Denoiser::Impl {
         pending->events.reserve(chunk_size);
         pending->decisions.reserve(chunk_size);
         pending_since = std::chrono::steady_clock::now();
+        pending_arrived_ns = arrived_ns;
       }
       Event e = in;
       Decision d;
@@ -315,7 +388,9 @@ struct Denoiser::Impl {
       ++next_event;
       if (pending->events.size() >= chunk_size) {
         submit();
-        if (timing) entered = now_ns();
+        // Events the call brought with it after a wait for room entered when it ended, unless
+        // their arrival was given.
+        if (timing && !given) entered = now_ns();
       }
     }
     if (pending && std::chrono::steady_clock::now() - pending_since >= config.deadline) submit();
@@ -354,7 +429,10 @@ Denoiser::~Denoiser() {
 }
 
 void Denoiser::set_callback(Callback callback) { impl_->callback = std::move(callback); }
-void Denoiser::push(std::span<const Event> events) { impl_->push(events); }
+void Denoiser::push(std::span<const Event> events) { impl_->push(events, -1); }
+void Denoiser::push(std::span<const Event> events, std::chrono::steady_clock::time_point arrived) {
+  impl_->push(events, std::chrono::duration_cast<std::chrono::nanoseconds>(arrived.time_since_epoch()).count());
+}
 void Denoiser::flush() { impl_->flush(); }
 
 std::size_t Denoiser::pull(std::vector<Decision>& out, std::size_t max) {
@@ -376,6 +454,8 @@ DenoiserCounts Denoiser::counts() const {
   c.removed = impl_->removed;
   c.invalid = impl_->invalid;
   c.clamped = impl_->clamped;
+  c.shed = impl_->shed;
+  c.dropped = impl_->dropped;
   return c;
 }
 

@@ -14,7 +14,8 @@
 namespace evd {
 
 struct WorkChunk {
-  std::uint64_t seq = 0;          // chunk number, consecutive from 0
+  std::uint64_t seq = 0;          // chunk number, consecutive from 0: the output's order
+  std::uint64_t shard_seq = 0;    // among the chunks the shards see (not those shed), consecutive from 0
   std::uint64_t first_event = 0;  // stream position of events[0]
   std::vector<Event> events;
   std::vector<Decision> decisions;  // filled by the shards' inference, one per event
@@ -32,9 +33,11 @@ struct WorkChunk {
   std::vector<Probe> probes;
   EventMeasures probe_measures;
   std::vector<float> probe_scores;
+  // Decided before the graph under overload (shed or dropped): it goes straight to the output.
+  bool decided_early = false;
   // Empty, with every vector's capacity kept, for a chunk that is used again.
   void clear() {
-    seq = first_event = 0;
+    seq = shard_seq = first_event = 0;
     events.clear();
     decisions.clear();
     entered.clear();
@@ -42,6 +45,7 @@ struct WorkChunk {
     probes.clear();
     probe_measures.clear();
     probe_scores.clear();
+    decided_early = false;
   }
 };
 using WorkChunkPtr = std::shared_ptr<WorkChunk>;

@@ -41,6 +41,9 @@ void expect_same_text(const std::string& got, const std::string& want) {
                 << want.substr(from, want.find('\n', from) - from) << "\ngot\n" << got.substr(from, got.find('\n', from) - from);
 }
 
+// A live source is decided under the block policy here, so that its decisions can equal the file
+// run's; the default for live sources, shed, is tested in the pipeline's tests.
+
 // Starts `command` in the background with its stderr in `log`, and waits until the log says
 // the server listens.
 std::string serve(const std::string& command, const std::string& log) {
@@ -72,7 +75,7 @@ TEST(LiveStreams, AReplayServedOnTheNetworkIsDecidedAsTheFileIs) {
     const std::string file_decisions = decisions_of_file_run(dir, recording);
     const std::string url = "127.0.0.1:" + std::to_string(free_port());
     const std::string script = serve(kCli + " convert '" + recording + "' tcp-listen://" + url + " --realtime 4", dir.file("server.log")) +
-                               kCli + " filter tcp://" + url + " " + dir.file("net.aedat4") + " --decisions " +
+                               kCli + " filter tcp://" + url + " " + dir.file("net.aedat4") + " --overload block --decisions " +
                                dir.file("net.decisions") + " 2>/dev/null; status=$?; wait $server; exit $((status + $?))";
     ASSERT_EQ(run_command("bash -c '" + script + "'"), 0) << read_bytes(dir.file("server.log"));
     expect_same_text(read_bytes(dir.file("net.decisions")), file_decisions);
@@ -87,7 +90,7 @@ TEST(LiveStreams, TwoClientsOfOneServerEachDecideAsTheFileRunDoes) {
   std::string script = serve(kCli + " convert " + recording + " tcp-listen://" + url + " --realtime 4 --wait-clients 2",
                              dir.file("server.log"));
   for (const char* client : {"a", "b"})
-    script += kCli + " filter tcp://" + url + " " + dir.file(std::string(client) + ".txt") + " --decisions " +
+    script += kCli + " filter tcp://" + url + " " + dir.file(std::string(client) + ".txt") + " --overload block --decisions " +
               dir.file(std::string(client) + ".decisions") + " 2>/dev/null & ";
   script += "wait";
   ASSERT_EQ(run_command("bash -c '" + script + "'"), 0) << read_bytes(dir.file("server.log"));

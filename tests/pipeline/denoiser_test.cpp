@@ -363,6 +363,78 @@ TEST(Denoiser, FiltersThroughThePipelineDecideAsTheFilterAlone) {
   }
 }
 
+// Under overload a live source cannot wait: events that arrived long ago (past half the budget)
+// are decided, in their place, by the fallback filter (shed) or removed (drop), and say so. The
+// fallback has seen every event, so each shed decision is the one the filter alone gives on the
+// whole stream; every event still has exactly one decision, in input order, and the counts add up.
+TEST(Denoiser, UnderOverloadShedAndDropDecideWhatWouldMissTheBudgetAndCountIt) {
+  const Geometry g{48, 32};
+  const auto events = test::crowded_stream(g, 30000, 41);
+  auto model = std::make_shared<const GnnTransformer>(GnnTransformer::random(ModelSpec{}, 2));
+  std::vector<Decision> stcf(events.size());
+  make_filter("stcf", g)->decide(events, stcf);
+  for (const Overload policy : {Overload::shed, Overload::drop, Overload::block}) {
+    DenoiserConfig c;
+    c.geometry = g;
+    c.threads = 2;
+    c.overload = policy;
+    c.max_latency = std::chrono::microseconds(1000);
+    Denoiser d(model, c);
+    std::vector<Event> seen;
+    std::vector<Decision> decided;
+    d.set_callback([&](std::span<const Event> ev, std::span<const Decision> dec) {
+      seen.insert(seen.end(), ev.begin(), ev.end());
+      decided.insert(decided.end(), dec.begin(), dec.end());
+    });
+    // Arrived a second ago: the budget is spent before the model has seen them.
+    const auto arrived = std::chrono::steady_clock::now() - std::chrono::seconds(1);
+    for (std::size_t i = 0; i < events.size(); i += 1000) d.push(std::span<const Event>(events.data() + i, 1000), arrived);
+    d.flush();
+    ASSERT_EQ(seen.size(), events.size());
+    for (std::size_t i = 0; i < events.size(); ++i) ASSERT_EQ(seen[i], events[i]) << "event " << i;
+    ASSERT_EQ(decided.size(), events.size());
+    std::uint64_t shed = 0, dropped = 0;
+    for (std::size_t i = 0; i < events.size(); ++i) {
+      const Decision& x = decided[i];
+      if (x.by == kShed) {
+        ++shed;
+        ASSERT_EQ(x.keep, stcf[i].keep) << "event " << i;
+        ASSERT_EQ(x.score, stcf[i].score) << "event " << i;
+      }
+      if (x.by == kDropped) {
+        ++dropped;
+        ASSERT_EQ(x.keep, 0) << "event " << i;
+      }
+    }
+    const DenoiserCounts counts = d.counts();
+    EXPECT_EQ(counts.shed, shed);
+    EXPECT_EQ(counts.dropped, dropped);
+    EXPECT_EQ(counts.kept + counts.removed, events.size());
+    EXPECT_EQ(shed > 0, policy == Overload::shed);
+    EXPECT_EQ(dropped > 0, policy == Overload::drop);
+  }
+}
+
+// Within the budget nothing is shed, and the decisions are those of the block policy.
+TEST(Denoiser, WithinTheBudgetShedDecidesAsBlockDoes) {
+  const Geometry g{48, 32};
+  const auto events = test::crowded_stream(g, 5000, 43);
+  auto model = std::make_shared<const GnnTransformer>(GnnTransformer::random(ModelSpec{}, 2));
+  DenoiserConfig c;
+  c.geometry = g;
+  c.threads = 2;
+  const auto blocked = run(model, events, c, 500);
+  c.overload = Overload::shed;
+  c.max_latency = std::chrono::hours(1);
+  c.chunks_in_flight = 1 << 20;
+  const auto shed = run(model, events, c, 500);
+  ASSERT_EQ(shed.size(), blocked.size());
+  for (std::size_t i = 0; i < events.size(); ++i) {
+    ASSERT_EQ(shed[i].score, blocked[i].score) << i;
+    ASSERT_EQ(shed[i].by, kByDenoiser) << i;
+  }
+}
+
 // A source that goes quiet: its partial batch is sent once its oldest event is `deadline` old,
 // without another push() or a flush(). (The wait below only bounds a failure; nothing is timed.)
 TEST(Denoiser, DeadlineSendsAPartialBatchWithoutAnotherPush) {

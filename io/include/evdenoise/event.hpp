@@ -40,11 +40,16 @@ struct Geometry {
   friend bool operator==(const Geometry&, const Geometry&) = default;
 };
 
+// Who decided an event: the denoiser itself, or, when a live source outran it, its overload
+// policy (DenoiserConfig::overload): the fallback filter (shed) or nobody (dropped, keep = 0).
+enum DecidedBy : std::uint8_t { kByDenoiser = 0, kShed = 1, kDropped = 2 };
+
 // What a denoiser decided about one event.
 struct Decision {
   float score = 0.f;      // p(real) for the model; a filter's support in [0, 1]
   std::uint8_t keep = 0;  // 1: real activity, kept
   std::uint8_t valid = 1; // 0: outside the geometry, never scored (keep = 0)
+  std::uint8_t by = kByDenoiser;  // DecidedBy
 };
 
 // Parses "WxH" (e.g. "346x260"); throws std::invalid_argument on anything else.

@@ -15,6 +15,12 @@
 // once (one event in sequential mode): beyond that, push() runs graph work on the caller's
 // thread until the graph has drained, so memory stays flat on endless streams.
 //
+// Overload (batch mode): a live source cannot wait. Under Overload::shed or ::drop a chunk that
+// would wait past half of `max_latency` for the model (the graph full, or the oldest undecided
+// chunk that old) is decided at once, in its place in the stream, by the fallback filter (shed)
+// or not at all (drop: keep = 0); its decisions say so (Decision::by) and DenoiserCounts counts
+// them. Overload::block (the default) waits, as a file wants.
+//
 // The arena asks TBB for `threads - 1` workers; TBB grants at most its global limit minus one
 // (by default the core count minus one). A program that wants more threads than cores raises
 // that limit itself with tbb::global_control; the library never does.
@@ -46,6 +52,7 @@ std::shared_ptr<const GnnTransformer> load_model(const std::string& path);
 std::string shipped_model_path();
 
 enum class Mode { batch, sequential };
+enum class Overload { block, shed, drop };
 
 struct DenoiserConfig {
   Geometry geometry;
@@ -60,10 +67,14 @@ struct DenoiserConfig {
   // long stretch of work before it does (measured on 2 cores: 16 chunks of 256 cost a tenth of
   // the throughput that 32 of 512 give).
   std::size_t chunks_in_flight = 32;
+  Overload overload = Overload::block;
+  std::chrono::microseconds max_latency{20000};  // shed and drop: from an event's arrival to its decision
+  std::string fallback = "stcf";                 // shed: a filter spec (<evdenoise/event_filter.hpp>)
 };
 
 struct DenoiserCounts {
   std::uint64_t in = 0, kept = 0, removed = 0, invalid = 0, clamped = 0;
+  std::uint64_t shed = 0, dropped = 0;  // valid events decided by the fallback, or dropped, under overload
 };
 
 class Denoiser {
@@ -83,8 +94,12 @@ class Denoiser {
   // Decisions go to `callback` instead of the pull queue. Set before the first push.
   void set_callback(Callback callback);
   // Feeds events (in time order; a step back is clamped and counted). While the graph is full it
-  // works on it before returning. push(), flush() and counts() belong to one producer thread.
+  // works on it before returning (Overload::block). push(), flush() and counts() belong to one
+  // producer thread.
   void push(std::span<const Event> events);
+  // The same, for events that arrived at `arrived` (a driver's packet time): latencies and the
+  // overload budget count from then rather than from the call.
+  void push(std::span<const Event> events, std::chrono::steady_clock::time_point arrived);
   // Sends any partial batch and waits until every pushed event has its decision. The destructor
   // does the same.
   void flush();
@@ -99,7 +114,7 @@ class Denoiser {
 
   DenoiserCounts counts() const;
   const DenoiserConfig& config() const;
-  // The time of each event from push() to its decision, while recording is on (benchmarks); as
+  // The time of each event from its arrival (push()) to its decision, while recording is on (benchmarks); as
   // a histogram, so that recording stays cheap. take_latencies() empties it.
   void record_latency(bool on);
   LatencyHistogram take_latencies();
