@@ -1,18 +1,27 @@
 // `evdenoise bench`: the pipeline end to end on a real recording, looped to a target length, for
 // each mode x thread count: throughput, per-event latency from push to decision (a histogram:
-// recording it must not slow the run), peak memory.
+// recording it must not slow the run), peak memory. Paced (--rate, or --load as shares of the
+// capacity it measures first): events arrive at a set rate, as from a sensor, and the latency
+// counts from each one's arrival; its distribution is also drawn as a PNG.
 #include <sys/resource.h>
 #include <tbb/global_control.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cmath>
+#include <filesystem>
 #include <fstream>
+#include <map>
 #include <string>
 #include <nlohmann/json.hpp>
 
+#include <thread>
+
 #include "app/commands.hpp"
 #include "app/denoiser_flags.hpp"
+#include "app/live_flags.hpp"
+#include "io/chart.hpp"
 #include "app/reader_flags.hpp"
 #include <evdenoise/reader.hpp>
 
@@ -31,6 +40,13 @@ long peak_rss_kib() {
   return u.ru_maxrss;
 }
 
+long rss_kib() {
+  std::ifstream status("/proc/self/status");
+  for (std::string line; std::getline(status, line);)
+    if (line.rfind("VmRSS:", 0) == 0) return std::stol(line.substr(6));
+  return 0;
+}
+
 struct Result {
   std::string mode;
   int threads;
@@ -38,6 +54,86 @@ struct Result {
   double seconds, p50_us, p99_us, p999_us, max_us;
   long peak_rss_mib;
 };
+
+struct PacedResult {
+  std::string label;
+  double target_rate = 0, achieved_rate = 0;
+  std::uint64_t events = 0, shed = 0, dropped = 0;
+  LatencyHistogram latency;
+  std::vector<long> rss_kib;  // once a second
+};
+
+// Events arrive at `rate` per second: the recording looped (its own times, shifted a period per
+// loop), a slice (about a millisecond's worth) pushed as soon as its first event is due, with that due time as
+// its arrival, so that a pipeline that falls behind shows it in the latency.
+PacedResult paced_run(Denoiser& denoiser, const EventChunk& recording, std::int64_t period, double rate, double seconds) {
+  using clock = std::chrono::steady_clock;
+  PacedResult r;
+  r.target_rate = rate;
+  denoiser.record_latency(true);
+  std::vector<Event> slice;
+  std::vector<Decision> drain;
+  std::uint64_t pushed = 0;
+  const auto start = clock::now();
+  auto next_sample = start;
+  for (;;) {
+    const auto now = clock::now();
+    const double elapsed = std::chrono::duration<double>(now - start).count();
+    if (elapsed >= seconds || stop_requested()) break;
+    if (now >= next_sample) {
+      r.rss_kib.push_back(rss_kib());
+      next_sample += std::chrono::seconds(1);
+    }
+    const auto due = static_cast<std::uint64_t>(elapsed * rate);
+    if (due <= pushed) {
+      const double wait_s = (static_cast<double>(pushed) + 1) / rate - elapsed;
+      std::this_thread::sleep_for(std::chrono::duration<double>(std::min(wait_s, 100e-6)));
+      continue;
+    }
+    // At most a 1024th of a second's worth at a time, so that arrivals stay fine-grained.
+    const std::uint64_t n = std::min<std::uint64_t>({due - pushed, std::max<std::uint64_t>(64, static_cast<std::uint64_t>(rate / 1024)),
+                                                     recording.size() - pushed % recording.size()});
+    const std::uint64_t at = pushed % recording.size();
+    const std::int64_t shift = static_cast<std::int64_t>(pushed / recording.size()) * period;
+    slice.assign(recording.events.begin() + static_cast<long>(at), recording.events.begin() + static_cast<long>(at + n));
+    for (Event& e : slice) e.t += shift;
+    const auto arrived = start + std::chrono::duration_cast<clock::duration>(std::chrono::duration<double>(static_cast<double>(pushed) / rate));
+    denoiser.push(slice, arrived);
+    denoiser.pull(drain);
+    drain.clear();
+    pushed += n;
+  }
+  denoiser.flush();
+  const double took = std::chrono::duration<double>(clock::now() - start).count();
+  denoiser.pull(drain);
+  r.events = pushed;
+  r.achieved_rate = static_cast<double>(pushed) / took;
+  r.latency = denoiser.take_latencies();
+  if (r.latency.count() != pushed)
+    throw std::runtime_error("bench: " + std::to_string(r.latency.count()) + " latencies for " + std::to_string(pushed) + " events");
+  const DenoiserCounts c = denoiser.counts();
+  if (c.kept + c.removed != pushed) throw std::runtime_error("bench: " + std::to_string(pushed) + " events in, " + std::to_string(c.kept + c.removed) + " decided");
+  r.shed = c.shed;
+  r.dropped = c.dropped;
+  return r;
+}
+
+// The latency distributions as one chart: the share of events per twentieth of a decade.
+void write_latency_png(const std::string& path, const std::vector<PacedResult>& runs, const std::string& title) {
+  Chart chart{title, "latency from arrival to decision: log10(us)", "events (%)", std::nullopt, std::nullopt, 0.0, std::nullopt, false, {}};
+  for (const PacedResult& r : runs) {
+    std::map<int, std::uint64_t> bins;
+    for (const auto& [ns, count] : r.latency.buckets()) bins[static_cast<int>(std::floor(std::log10(std::max(ns, 1.0) / 1e3) * 20))] += count;
+    ChartSeries s{r.label, {}, {}, false, true};
+    if (!bins.empty())
+      for (int b = bins.begin()->first; b <= bins.rbegin()->first; ++b) {
+        s.x.push_back((b + 0.5) / 20.0);
+        s.y.push_back(100.0 * static_cast<double>(bins.count(b) ? bins[b] : 0) / static_cast<double>(std::max<std::uint64_t>(1, r.latency.count())));
+      }
+    chart.series.push_back(std::move(s));
+  }
+  write_charts_png(path, {chart});
+}
 
 }  // namespace
 
@@ -51,6 +147,10 @@ Runner add_bench_command(CLI::App& app) {
     std::vector<std::string> modes{"sequential", "batch"};
     std::vector<int> threads{1, 2};
     int repeat = 3;
+    double rate = 0;
+    std::vector<double> load;
+    double seconds = 10;
+    std::string histogram = "bench-latency.png";
     ReaderFlags reader;
     DenoiserFlags denoiser;
   };
@@ -62,6 +162,12 @@ Runner add_bench_command(CLI::App& app) {
   cmd->add_option("--thread-counts", a->threads, "thread counts to run")->capture_default_str();
   cmd->add_option("--repeat", a->repeat, "rounds over all configurations; the median round is reported")->check(CLI::Range(1, 100))->capture_default_str();
   cmd->add_option("--json", a->json, "write the results here")->capture_default_str();
+  cmd->add_option("--rate", a->rate, "paced: events arrive at this many per second (batch mode, --threads, --overload)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--load", a->load, "paced: at these percentages of the capacity, measured first unpaced (e.g. 25 50 90 150)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--seconds", a->seconds, "paced: how long each paced run lasts")->check(CLI::PositiveNumber)->capture_default_str();
+  cmd->add_option("--histogram", a->histogram, "paced: the latency distributions as a PNG")->capture_default_str();
   a->reader.add_to(*cmd);
   a->denoiser.add_to(*cmd);
   return [a]() {
@@ -80,6 +186,7 @@ Runner add_bench_command(CLI::App& app) {
       DenoiserFlags flags = a->denoiser;
       flags.mode = mode;
       flags.threads = threads;
+      flags.overload = "block";  // unpaced: the capacity, everything decided by the model
       // The program may set TBB's global limit for itself: `threads` in all, this thread included.
       tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads));
       reset_peak_rss();
@@ -122,6 +229,62 @@ Runner add_bench_command(CLI::App& app) {
     std::vector<Config> configs;
     for (const std::string& mode : a->modes)
       for (int threads : a->threads) configs.push_back({mode, threads, {}, {}});
+    if (a->rate > 0 || !a->load.empty()) {
+      install_stop_handlers();
+      DenoiserFlags flags = a->denoiser;
+      flags.mode = "batch";
+      tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(flags.threads));
+      std::vector<double> rates;
+      double capacity = 0;
+      if (!a->load.empty()) {
+        std::vector<double> measured;
+        for (int round = 0; round < a->repeat; ++round) {
+          const Result r = run("batch", flags.threads);
+          measured.push_back(static_cast<double>(r.events) / r.seconds);
+          std::fprintf(stderr, "  capacity round %d/%d: %.2f Mev/s\n", round + 1, a->repeat, measured.back() / 1e6);
+        }
+        std::sort(measured.begin(), measured.end());
+        capacity = measured[measured.size() / 2];
+        for (double percent : a->load) rates.push_back(capacity * percent / 100);
+      }
+      if (a->rate > 0) rates.push_back(a->rate);
+      const std::string policy = flags.overload.empty() ? "block" : flags.overload;
+      if (flags.overload.empty()) flags.overload = "block";
+      if (capacity > 0) std::printf("capacity (unpaced, batch, %d threads, median of %d): %.2f Mev/s\n", flags.threads, a->repeat, capacity / 1e6);
+      std::printf("\n| load | rate (Mev/s) | achieved | latency p50 (ms) | p99 (ms) | p99.9 (ms) | max (ms) | shed | dropped | RSS after 1 min, min-max (MiB) |\n");
+      std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
+      std::vector<PacedResult> runs;
+      nlohmann::json out = {{"input", a->in}, {"capacity_events_per_s", capacity}, {"overload", policy},
+                            {"max_latency_ms", flags.max_latency_ms}, {"threads", flags.threads}, {"paced", nlohmann::json::array()}};
+      for (std::size_t k = 0; k < rates.size() && !stop_requested(); ++k) {
+        const auto made = flags.make(geometry, model);
+        PacedResult r = paced_run(*made, recording, period, rates[k], a->seconds);
+        r.label = k < a->load.size() ? std::to_string(static_cast<int>(a->load[k])) + " %" : std::to_string(rates[k] / 1e6).substr(0, 4) + " Mev/s";
+        // RSS from the first minute on when the run is that long, else from its second half.
+        const std::size_t from = r.rss_kib.size() > 60 ? 60 : r.rss_kib.size() / 2;
+        const auto [lo, hi] = r.rss_kib.size() > from ? std::minmax_element(r.rss_kib.begin() + static_cast<long>(from), r.rss_kib.end())
+                                                         : std::pair{r.rss_kib.end(), r.rss_kib.end()};
+        const double lo_mib = lo == r.rss_kib.end() ? 0 : static_cast<double>(*lo) / 1024, hi_mib = hi == r.rss_kib.end() ? 0 : static_cast<double>(*hi) / 1024;
+        const auto ms = [&](double q) { return r.latency.quantile_ns(q) / 1e6; };
+        std::printf("| %s | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %llu | %llu | %.0f-%.0f |\n", r.label.c_str(), rates[k] / 1e6,
+                    r.achieved_rate / 1e6, ms(0.5), ms(0.99), ms(0.999), static_cast<double>(r.latency.max_ns()) / 1e6,
+                    static_cast<unsigned long long>(r.shed), static_cast<unsigned long long>(r.dropped), lo_mib, hi_mib);
+        std::fflush(stdout);
+        out["paced"].push_back({{"label", r.label}, {"rate", rates[k]}, {"achieved_rate", r.achieved_rate}, {"events", r.events},
+                                {"latency_p50_ms", ms(0.5)}, {"latency_p99_ms", ms(0.99)}, {"latency_p999_ms", ms(0.999)},
+                                {"latency_max_ms", static_cast<double>(r.latency.max_ns()) / 1e6}, {"shed", r.shed}, {"dropped", r.dropped},
+                                {"rss_kib_per_second", r.rss_kib}});
+        runs.push_back(std::move(r));
+      }
+      const std::string decider = flags.filter.empty() ? "model " + std::filesystem::path(flags.model_path()).filename().string()
+                                                       : "filter " + flags.filter;
+      write_latency_png(a->histogram, runs,
+                        decider + ", overload " + policy + ", " + std::to_string(flags.threads) + " threads, " +
+                            std::filesystem::path(a->in).filename().string());
+      std::ofstream(a->json) << out.dump(2) << "\n";
+      std::printf("\nresults written to %s, the latency histogram to %s\n", a->json.c_str(), a->histogram.c_str());
+      return 0;
+    }
     for (int round = 0; round < a->repeat; ++round)
       for (auto& c : configs) {
         c.rounds.push_back(run(c.mode, c.threads));

@@ -23,6 +23,8 @@ constexpr CommandHome kHomes[] = {
     {"dataset", "evdenoise-lab", true, "graph-sample datasets for training and evaluation", kLabMissing},
     {"eval", "evdenoise-lab", true, "compare the classical filters (and a model) on a labelled recording or a graph-sample file", kLabMissing},
     {"model", "evdenoise-lab", true, "create, inspect and calibrate model files, and set their operating point", kLabMissing},
+    // In the lab for its charts (cairo): the latency histograms of paced runs.
+    {"bench", "evdenoise-lab", true, "end-to-end throughput and latency of the pipeline, unpaced or paced at a rate", kLabMissing},
     {"train", "evdenoise-train", false, "train the GNN-Transformer on a graph-sample file (libtorch)",
      "the trainer is built only where libtorch is found (Debian's libtorch-dev)"},
 };

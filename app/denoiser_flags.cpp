@@ -30,8 +30,8 @@ void DenoiserFlags::add_to(CLI::App& c) {
   c.add_option("--deadline-us", deadline_us, "a partial micro-batch older than this is sent")->check(CLI::Range(0, 60'000'000))->capture_default_str();
   c.add_option("--threshold", threshold, "keep when p(real) >= this (default: the model's)")->check(CLI::Range(0.0, 1.0));
   c.add_option("--overload", overload,
-               "when the source outruns the pipeline (batch mode): block (wait; the default for files), shed (decide what would "
-               "miss --max-latency-ms with --fallback; the default for live sources) or drop (remove it)")
+               "when the source outruns the pipeline (batch mode): block (wait; the default for files and pipes), shed (decide "
+               "what would miss --max-latency-ms with --fallback; the default for tcp:// sources) or drop (remove it)")
       ->check(CLI::IsMember({"block", "shed", "drop"}));
   c.add_option("--max-latency-ms", max_latency_ms, "shed and drop: the budget from an event's arrival to its decision")
       ->check(CLI::PositiveNumber)

@@ -24,10 +24,10 @@ struct DenoiserFlags {
   std::size_t in_flight = DenoiserConfig{}.chunks_in_flight;
   std::int64_t deadline_us = DenoiserConfig{}.deadline.count();
   float threshold = -1;
-  std::string overload;  // empty: shed for a live source, block otherwise
+  std::string overload;  // empty: shed for a network source, block otherwise
   double max_latency_ms = 20;
   std::string fallback = DenoiserConfig{}.fallback;
-  bool live_source = false;  // set by the command before make()
+  bool live_source = false;  // a source that cannot wait (tcp://); set by the command before make()
 
   // --model or --filter; with neither, the shipped model (default_model_path()).
   void add_to(CLI::App& command);

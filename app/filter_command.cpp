@@ -83,7 +83,8 @@ Runner add_filter_command(CLI::App& app) {
     // The program may set TBB's global limit for itself: `threads` in all, this reading thread included.
     tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(a->denoiser.threads));
     const auto model = a->denoiser.load_model();
-    a->denoiser.live_source = reader->live();
+    // A network source cannot be held back; a pipe can (its writer waits), as a file can.
+    a->denoiser.live_source = endpoint_of(a->in) == Endpoint::tcp_connect;
     auto denoiser = a->denoiser.make(reader->geometry(), model);
     const bool overload_policy = denoiser->config().overload != Overload::block;
     WriterOptions wo;

@@ -13,7 +13,7 @@ int main(int argc, char** argv) {
   CLI::App app{"evdenoise: removes noise from event-camera streams", "evdenoise"};
   return evd::app::run_commands(app, argc, argv,
                                 {evd::app::add_info_command, evd::app::add_convert_command, evd::app::add_generate_command,
-                                 evd::app::add_filter_command, evd::app::add_bench_command, evd::app::add_inject_command},
+                                 evd::app::add_filter_command, evd::app::add_inject_command},
                                 [&] {
                                   // Listed for --help only: run_elsewhere_if_asked() has handed these to their programs.
                                   for (const evd::app::CommandHome& home : evd::app::commands_elsewhere())

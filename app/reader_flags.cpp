@@ -12,6 +12,7 @@ void ReaderFlags::add_to(CLI::App& c) {
   c.add_option("--stream", stream, "AEDAT 4.0 event stream: id or name (default: first EVTS stream)");
   c.add_option("--backwards", backwards, "a timestamp below its predecessor: clamp (to it), drop, or fail")
       ->check(CLI::IsMember({"clamp", "drop", "fail"}));
+  c.add_flag("--reconnect", reconnect, "tcp:// input: when the server goes away, connect again with backoff (until SIGINT)");
 }
 
 ReaderOptions ReaderFlags::options() const {
@@ -32,6 +33,7 @@ ReaderOptions ReaderFlags::options() const {
   o.bit10 = bit10 == "noise-label" ? Bit10Meaning::noise_label : Bit10Meaning::special;
   o.mat_index_base = index_base;
   o.aedat4_stream = stream;
+  o.reconnect = reconnect;
   o.backwards = backwards == "drop" ? BackwardsPolicy::drop : backwards == "fail" ? BackwardsPolicy::fail : BackwardsPolicy::clamp;
   return o;
 }

@@ -16,6 +16,7 @@ struct ReaderFlags {
   int index_base = 0;
   std::string stream;
   std::string backwards = "clamp";
+  bool reconnect = false;
 
   void add_to(CLI::App& command);
   // Throws CLI::ValidationError on values that do not parse.

@@ -251,6 +251,7 @@ struct Denoiser::Impl {
   }
 
   std::size_t limit() const { return std::max<std::size_t>(1, config.chunks_in_flight); }
+  static constexpr std::size_t kLiveHelpChunks = 4;
 
   // Whether a chunk submitted now would wait past half the budget: the graph is full, or the
   // oldest chunk the model has not decided arrived that long ago.
@@ -304,6 +305,9 @@ struct Denoiser::Impl {
         return;
       }
       undecided.push_back({c->seq, pending_arrived_ns});
+      // A live source's thread mostly waits for input, so it helps as soon as a few chunks queue
+      // up instead of at a full graph: the backlog, and so the latency, stays short.
+      if (in_flight >= kLiveHelpChunks) arena.execute([&] { graph->wait_for_all(); });
     }
     c->shard_seq = next_shard_chunk++;
     if (operating_point) place_probes(*c);

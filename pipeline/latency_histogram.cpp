@@ -49,4 +49,11 @@ double LatencyHistogram::quantile_ns(double q) const {
   return static_cast<double>(max_);
 }
 
+std::vector<std::pair<double, std::uint64_t>> LatencyHistogram::buckets() const {
+  std::vector<std::pair<double, std::uint64_t>> out;
+  for (std::size_t b = 0; b < buckets_.size(); ++b)
+    if (buckets_[b] > 0) out.emplace_back(middle_of(b), buckets_[b]);
+  return out;
+}
+
 }  // namespace evd

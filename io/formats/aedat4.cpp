@@ -6,6 +6,8 @@
 #include <map>
 #include <optional>
 #include <pugixml.hpp>
+#include <spdlog/spdlog.h>
+#include <thread>
 
 #include "event_packet_generated.h"
 #include "file_data_table_generated.h"
@@ -213,31 +215,75 @@ class Aedat4Container {
 class Aedat4Reader final : public ReaderBase {
  public:
   Aedat4Reader(const std::string& path, const ReaderOptions& options)
-      : ReaderBase(path, Format::aedat4, options), container_(path, options.buffer_bytes, options.stop) {
-    file_size_ = container_.source().file_size();
-    live_ = container_.source().live();
-    streams_ = container_.streams();
-    const auto stream = container_.find_stream("EVTS", options.aedat4_stream);
-    if (!stream)
-      throw FormatError(path, kMagicSize + 4,
-                        options.aedat4_stream.empty() ? "the infoNode declares no EVTS (event) stream"
-                                                      : "no EVTS stream named '" + options.aedat4_stream + "'");
-    stream_id_ = stream->id;
-    settle_geometry(stream->geometry, "the infoNode (sizeX, sizeY)");
+      : ReaderBase(path, Format::aedat4, options),
+        container_(std::make_unique<Aedat4Container>(path, options.buffer_bytes, options.stop)),
+        reconnect_(options.reconnect && endpoint_of(path) == Endpoint::tcp_connect) {
+    file_size_ = container_->source().file_size();
+    live_ = container_->source().live();
+    streams_ = container_->streams();
+    stream_id_ = event_stream(*container_).id;
+    settle_geometry(event_stream(*container_).geometry, "the infoNode (sizeX, sizeY)");
   }
-  std::uint64_t bytes_read() const override { return container_.source().offset(); }
+  std::uint64_t bytes_read() const override { return container_->source().offset(); }
 
  private:
+  StreamDescription event_stream(const Aedat4Container& c) const {
+    const auto stream = c.find_stream("EVTS", options_.aedat4_stream);
+    if (!stream)
+      throw FormatError(path_, kMagicSize + 4,
+                        options_.aedat4_stream.empty() ? "the infoNode declares no EVTS (event) stream"
+                                                       : "no EVTS stream named '" + options_.aedat4_stream + "'");
+    return *stream;
+  }
+
+  bool stopped() const { return options_.stop && options_.stop->load(); }
+
+  // The server went away (closed, or broke off): connect again, waiting 0.1 s, then twice as
+  // long each time up to 5 s, until it answers or the stop flag is set. The new connection must
+  // describe the same sensor.
+  bool reconnect(const std::string& why) {
+    spdlog::warn("{}: {}; reconnecting", path_, why);
+    for (double wait_s = 0.1;; wait_s = std::min(5.0, wait_s * 2)) {
+      for (double slept = 0; slept < wait_s; slept += 0.05) {
+        if (stopped()) return false;
+        std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      }
+      try {
+        auto fresh = std::make_unique<Aedat4Container>(path_, options_.buffer_bytes, options_.stop);
+        const StreamDescription stream = event_stream(*fresh);
+        if (stream.geometry.known() && stream.geometry != geometry_)
+          throw FormatError(path_, 0, "the server now describes a " + stream.geometry.to_string() + " sensor, not " + geometry_.to_string());
+        container_ = std::move(fresh);
+        stream_id_ = stream.id;
+        element_count_ = next_element_ = 0;
+        packet_ = nullptr;
+        spdlog::info("{}: reconnected", path_);
+        return true;
+      } catch (const FormatError& e) {
+        if (std::string_view(e.problem()).find("the server now describes") == 0) throw;
+        spdlog::debug("{}: {}", path_, e.what());
+      }
+    }
+  }
+
   void decode(EventChunk& out, std::size_t max_events) override {
     if (next_element_ >= element_count_) {
-      if (!container_.next_packet(stream_id_, body_, stats_.skipped)) {
-        finished_ = true;
+      bool more = false;
+      try {
+        more = container_->next_packet(stream_id_, body_, stats_.skipped);
+      } catch (const FormatError& e) {
+        if (!reconnect_ || stopped()) throw;
+        if (!reconnect("the stream broke off (" + e.problem() + " at byte " + std::to_string(e.offset()) + ")")) finished_ = true;
+        return;
+      }
+      if (!more) {
+        if (!reconnect_ || stopped() || !reconnect("the server closed the stream")) finished_ = true;
         return;
       }
       flatbuffers::Verifier verifier(body_.data(), body_.size());
       if (!aedat4::VerifySizePrefixedEventPacketBuffer(verifier))
-        container_.fail(container_.body_offset(), "packet of stream " + std::to_string(stream_id_) +
-                                                      " is not a valid 'EVTS' FlatBuffer after decompression");
+        container_->fail(container_->body_offset(), "packet of stream " + std::to_string(stream_id_) +
+                                                        " is not a valid 'EVTS' FlatBuffer after decompression");
       const auto* elements = aedat4::GetSizePrefixedEventPacket(body_.data())->elements();
       packet_ = elements;
       element_count_ = elements ? elements->size() : 0;
@@ -255,7 +301,8 @@ class Aedat4Reader final : public ReaderBase {
     }
   }
 
-  Aedat4Container container_;
+  std::unique_ptr<Aedat4Container> container_;
+  bool reconnect_;
   int stream_id_ = 0;
   std::vector<std::uint8_t> body_;
   const flatbuffers::Vector<const aedat4::Event*>* packet_ = nullptr;

@@ -108,10 +108,12 @@ Event event(std::int64_t t, int x, int y, int p) {
   return e;
 }
 
-// A one-shot server on a free port of 127.0.0.1 that sends `bytes` to its first client and closes.
+// A server on a free port of 127.0.0.1 that sends each of `streams` to the next client to connect
+// and closes that connection.
 class ByteServer {
  public:
-  explicit ByteServer(Bytes bytes) : bytes_(std::move(bytes)) {
+  explicit ByteServer(Bytes bytes) : ByteServer(std::vector<Bytes>{std::move(bytes)}) {}
+  explicit ByteServer(std::vector<Bytes> streams) : streams_(std::move(streams)) {
     fd_ = ::socket(AF_INET, SOCK_STREAM, 0);
     sockaddr_in a{};
     a.sin_family = AF_INET;
@@ -122,15 +124,17 @@ class ByteServer {
     ::getsockname(fd_, reinterpret_cast<sockaddr*>(&a), &n);
     port_ = ntohs(a.sin_port);
     thread_ = std::thread([this] {
-      const int c = ::accept(fd_, nullptr, nullptr);
-      if (c < 0) return;
-      std::size_t sent = 0;
-      while (sent < bytes_.size()) {
-        const ssize_t k = ::send(c, bytes_.data() + sent, bytes_.size() - sent, MSG_NOSIGNAL);
-        if (k <= 0) break;
-        sent += static_cast<std::size_t>(k);
+      for (const Bytes& bytes : streams_) {
+        const int c = ::accept(fd_, nullptr, nullptr);
+        if (c < 0) return;
+        std::size_t sent = 0;
+        while (sent < bytes.size()) {
+          const ssize_t k = ::send(c, bytes.data() + sent, bytes.size() - sent, MSG_NOSIGNAL);
+          if (k <= 0) break;
+          sent += static_cast<std::size_t>(k);
+        }
+        ::close(c);
       }
-      ::close(c);
     });
   }
   ~ByteServer() {
@@ -140,7 +144,7 @@ class ByteServer {
   std::string url() const { return "tcp://127.0.0.1:" + std::to_string(port_); }
 
  private:
-  Bytes bytes_;
+  std::vector<Bytes> streams_;
   int fd_ = -1;
   int port_ = 0;
   std::thread thread_;
@@ -196,6 +200,30 @@ TEST(NetworkStream, AStreamBrokenInsideAPacketKeepsWhatCameBeforeAndNamesTheOffs
     EXPECT_NE(std::string(e.what()).find("truncated"), std::string::npos) << e.what();
   }
   expect_same_events(all, first);
+}
+
+// With reconnect, a server that goes away and comes back (here: closes, then answers again, once
+// cleanly and once in the middle of a packet) gives one stream; the stop flag ends it.
+TEST(NetworkStream, ReconnectJoinsTheConnectionsIntoOneStream) {
+  const std::vector<Event> first = {event(1000, 1, 2, 1)}, second = {event(2000, 3, 4, 0)}, third = {event(3000, 5, 6, 1)};
+  const auto stream_of = [](const std::vector<Event>& events, bool cut) {
+    Bytes b = io_header(info_xml(346, 260));
+    Bytes packet = event_packet(events);
+    if (cut) packet.resize(packet.size() - 3);
+    b.insert(b.end(), packet.begin(), packet.end());
+    return b;
+  };
+  ByteServer server(std::vector<Bytes>{stream_of(first, false), stream_of(second, true), stream_of(second, false), stream_of(third, false)});
+  std::atomic<bool> stop{false};
+  ReaderOptions options;
+  options.reconnect = true;
+  options.stop = &stop;
+  auto reader = open_reader(server.url(), options);
+  EventChunk all, chunk;
+  while (all.size() < 3 && reader->read(chunk)) all.append(chunk);
+  stop = true;
+  while (reader->read(chunk)) all.append(chunk);
+  expect_same_events(all, {first[0], second[0], third[0]});
 }
 
 TEST(NetworkStream, AGarbledIOHeaderIsAnErrorAtItsOffset) {

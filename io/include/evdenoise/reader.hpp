@@ -49,6 +49,9 @@ struct ReaderOptions {
   // When set (e.g. by a SIGINT handler), a read waiting on a pipe or socket gives up within
   // 0.1 s and the stream ends there, cleanly.
   const std::atomic<bool>* stop = nullptr;
+  // tcp:// only: when the server closes the stream or it breaks off, connect again (after 0.1 s,
+  // doubling to 5 s) until it answers or `stop` is set; the events go on as one stream.
+  bool reconnect = false;
 };
 
 // One stream of a multi-stream file (AEDAT 4.0, AEDAT 3.1 sources).

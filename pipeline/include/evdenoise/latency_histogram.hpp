@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 namespace evd {
@@ -19,6 +20,8 @@ class LatencyHistogram {
   // The latency that the floor(q * (count - 1)) + 1-th smallest falls in, q in [0, 1] (the
   // middle of its bucket, within 0.8 % of it); 0 when empty.
   double quantile_ns(double q) const;
+  // Every bucket that holds events: the middle of its range (ns) and its count, shortest first.
+  std::vector<std::pair<double, std::uint64_t>> buckets() const;
 
  private:
   std::vector<std::uint64_t> buckets_;  // grown to the largest bucket used
