@@ -68,6 +68,21 @@ TEST(LiveStreams, AFilterBetweenTwoPipesDecidesAsTheFileRunDoes) {
   }
 }
 
+// Every format that streams goes through a pipe both ways and reads back as the file it came from.
+TEST(LiveStreams, EveryStreamableFormatGoesThroughAPipe) {
+  ScratchDir dir;
+  const std::string recording = recordings(dir)[0];
+  ASSERT_EQ(run_cli("convert " + recording + " " + dir.file("reference.txt")), 0);
+  for (const char* format : {"text", "csv", "aedat2", "aedat4", "evt2", "dat"}) {
+    SCOPED_TRACE(format);
+    const std::string back = dir.file(std::string("back-") + format + ".txt");
+    ASSERT_EQ(run_command(kCli + " convert " + recording + " - --to " + format + " 2>/dev/null | " + kCli + " convert - " + back +
+                          " --format " + format + " --geometry 346x260 2>/dev/null"),
+              0);
+    expect_same_text(read_bytes(back), read_bytes(dir.file("reference.txt")));
+  }
+}
+
 TEST(LiveStreams, AReplayServedOnTheNetworkIsDecidedAsTheFileIs) {
   ScratchDir dir;
   for (const std::string& recording : recordings(dir)) {
