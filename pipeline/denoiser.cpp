@@ -110,7 +110,8 @@ struct Denoiser::Impl {
   std::deque<Undecided> undecided;
   std::atomic<std::uint64_t> next_delivered{0};  // every chunk below this seq has been delivered
   std::int64_t pending_arrived_ns = 0;
-  std::uint64_t shed = 0, dropped = 0;
+  // Written by submit() (the producer's or the deadline watch's), read by counts() at any time.
+  std::atomic<std::uint64_t> shed{0}, dropped{0};
 
   Callback callback;
   moodycamel::ConcurrentQueue<Decision> decisions;

@@ -135,6 +135,7 @@ void PacketServer::run() {
   std::vector<pollfd> fds;
   for (;;) {
     bool finished = false;
+    bool closing = false;
     {
       const std::lock_guard lock(mutex_);
       // Drop the clients marked in broadcast() or below.
@@ -154,19 +155,20 @@ void PacketServer::run() {
         ::close(c.fd);
         it = clients_.erase(it);
       }
-      if (closing_) {
+      closing = closing_;
+      if (closing) {
         bool drained = true;
         for (const auto& c : clients_) drained = drained && c->queue.empty();
         finished = drained || std::chrono::steady_clock::now() >= drain_deadline_;
       }
       fds.clear();
       fds.push_back({wake_pipe_[0], POLLIN, 0});
-      fds.push_back({listen_fd_, static_cast<short>(closing_ ? 0 : POLLIN), 0});
+      fds.push_back({listen_fd_, static_cast<short>(closing ? 0 : POLLIN), 0});
       for (const auto& c : clients_)
         fds.push_back({c->fd, static_cast<short>(POLLIN | (c->queue.empty() ? 0 : POLLOUT)), 0});
     }
     if (finished) return;
-    if (::poll(fds.data(), fds.size(), closing_ ? 50 : 500) < 0 && errno != EINTR) return;
+    if (::poll(fds.data(), fds.size(), closing ? 50 : 500) < 0 && errno != EINTR) return;
     if (fds[0].revents & POLLIN) {
       char sink[256];
       while (::read(wake_pipe_[0], sink, sizeof sink) > 0) {
