@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -31,21 +32,20 @@ namespace {
 // The process's peak resident memory since the last reset_peak_rss(), from /proc (Linux resets
 // VmHWM when "5" is written to clear_refs); getrusage's figure, which cannot be reset, otherwise.
 void reset_peak_rss() { std::ofstream("/proc/self/clear_refs") << "5"; }
-long peak_rss_kib() {
+// A "Key:   N kB" line of /proc/self/status, in KiB; -1 when it has none.
+long status_kib(const char* key) {
   std::ifstream status("/proc/self/status");
   for (std::string line; std::getline(status, line);)
-    if (line.rfind("VmHWM:", 0) == 0) return std::stol(line.substr(6));
+    if (line.rfind(key, 0) == 0) return std::stol(line.substr(std::strlen(key)));
+  return -1;
+}
+long peak_rss_kib() {
+  if (const long kib = status_kib("VmHWM:"); kib >= 0) return kib;
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
   return u.ru_maxrss;
 }
-
-long rss_kib() {
-  std::ifstream status("/proc/self/status");
-  for (std::string line; std::getline(status, line);)
-    if (line.rfind("VmRSS:", 0) == 0) return std::stol(line.substr(6));
-  return 0;
-}
+long rss_kib() { return std::max(0L, status_kib("VmRSS:")); }
 
 struct Result {
   std::string mode;

@@ -33,11 +33,7 @@ Runner add_convert_command(CLI::App& app) {
     ro.stop = &stop_requested();
     auto reader = open_reader(a->in, ro);
     WriterOptions wo;
-    if (!a->out_format.empty()) {
-      const auto f = parse_format(a->out_format);
-      if (!f || !can_write(*f)) throw CLI::ValidationError("--to", "cannot write format '" + a->out_format + "'");
-      wo.format = *f;
-    }
+    if (!a->out_format.empty()) wo.format = parse_output_format(a->out_format);
     wo.geometry = reader->geometry();
     const std::string& c = a->compression;
     wo.aedat4_compression = c == "none" ? Aedat4Compression::none : c == "lz4-high" ? Aedat4Compression::lz4_high

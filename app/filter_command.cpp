@@ -88,11 +88,7 @@ Runner add_filter_command(CLI::App& app) {
     auto denoiser = a->denoiser.make(reader->geometry(), model);
     const bool overload_policy = denoiser->config().overload != Overload::block;
     WriterOptions wo;
-    if (!a->out_format.empty()) {
-      const auto f = parse_format(a->out_format);
-      if (!f || !can_write(*f)) throw CLI::ValidationError("--to", "cannot write format '" + a->out_format + "'");
-      wo.format = *f;
-    }
+    if (!a->out_format.empty()) wo.format = parse_output_format(a->out_format);
     wo.geometry = reader->geometry();
     a->live.apply(wo, reader->live());
     auto writer = open_writer(a->out, wo);

@@ -38,4 +38,10 @@ ReaderOptions ReaderFlags::options() const {
   return o;
 }
 
+Format parse_output_format(const std::string& name) {
+  const auto f = parse_format(name);
+  if (!f || !can_write(*f)) throw CLI::ValidationError("--to", "cannot write format '" + name + "'");
+  return *f;
+}
+
 }  // namespace evd::app

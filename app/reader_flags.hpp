@@ -23,4 +23,7 @@ struct ReaderFlags {
   ReaderOptions options() const;
 };
 
+// The format a --to option names; CLI::ValidationError for one that cannot be written.
+Format parse_output_format(const std::string& name);
+
 }  // namespace evd::app

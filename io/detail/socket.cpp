@@ -56,46 +56,38 @@ AddressList resolve(const std::string& url, const HostPort& hp, bool passive) {
   return list;
 }
 
+// The first of the addresses `url` resolves to on which `use(fd, address)` succeeds: that
+// socket; otherwise a FormatError saying `what` failed, with the last error.
+template <class Use>
+int first_socket(const std::string& url, bool passive, const char* what, Use use) {
+  const AddressList list = resolve(url, split(url), passive);
+  int error = 0;
+  for (const addrinfo* a = list.head; a; a = a->ai_next) {
+    const int fd = ::socket(a->ai_family, a->ai_socktype | SOCK_CLOEXEC, a->ai_protocol);
+    if (fd >= 0 && use(fd, *a)) return fd;
+    error = errno;
+    if (fd >= 0) ::close(fd);
+  }
+  throw FormatError(url, 0, std::string(what) + ": " + std::strerror(error));
+}
+
 }  // namespace
 
 int connect_tcp(const std::string& url) {
-  const HostPort hp = split(url);
-  const AddressList list = resolve(url, hp, false);
-  int error = 0;
-  for (const addrinfo* a = list.head; a; a = a->ai_next) {
-    const int fd = ::socket(a->ai_family, a->ai_socktype | SOCK_CLOEXEC, a->ai_protocol);
-    if (fd < 0) {
-      error = errno;
-      continue;
-    }
-    if (::connect(fd, a->ai_addr, a->ai_addrlen) == 0) {
-      const int one = 1;
-      ::setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
-      return fd;
-    }
-    error = errno;
-    ::close(fd);
-  }
-  throw FormatError(url, 0, "cannot connect: " + std::string(std::strerror(error)));
+  return first_socket(url, false, "cannot connect", [](int fd, const addrinfo& a) {
+    if (::connect(fd, a.ai_addr, a.ai_addrlen) != 0) return false;
+    const int one = 1;
+    ::setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
+    return true;
+  });
 }
 
 int listen_tcp(const std::string& url, int backlog) {
-  const HostPort hp = split(url);
-  const AddressList list = resolve(url, hp, true);
-  int error = 0;
-  for (const addrinfo* a = list.head; a; a = a->ai_next) {
-    const int fd = ::socket(a->ai_family, a->ai_socktype | SOCK_CLOEXEC, a->ai_protocol);
-    if (fd < 0) {
-      error = errno;
-      continue;
-    }
+  return first_socket(url, true, "cannot listen", [backlog](int fd, const addrinfo& a) {
     const int one = 1;
     ::setsockopt(fd, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one);
-    if (::bind(fd, a->ai_addr, a->ai_addrlen) == 0 && ::listen(fd, backlog) == 0) return fd;
-    error = errno;
-    ::close(fd);
-  }
-  throw FormatError(url, 0, "cannot listen: " + std::string(std::strerror(error)));
+    return ::bind(fd, a.ai_addr, a.ai_addrlen) == 0 && ::listen(fd, backlog) == 0;
+  });
 }
 
 int local_port(int fd) {
