@@ -22,6 +22,7 @@
 #include <thread>
 
 #include "model/gnn_transformer.hpp"
+#include "pipeline/time_inside.hpp"
 #include "stages/adaptive_threshold.hpp"
 #include "stages/work_chunk.hpp"
 #include <evdenoise/event_filter.hpp>
@@ -100,16 +101,21 @@ struct Denoiser::Impl {
   std::atomic<std::size_t> in_flight{0};  // chunks inside the graph
 
   // Overload (shed, drop): the fallback filter sees every event, so that its history is whole
-  // when it has to decide; the producer keeps the arrival of each chunk the model still has.
+  // when it has to decide; the producer keeps, for each chunk the model still has, when its
+  // budget began.
   std::unique_ptr<EventFilter> fallback;
   std::vector<Decision> fallback_scratch;
   struct Undecided {
     std::uint64_t seq;
-    std::int64_t arrived_ns;
+    std::int64_t budget_from_ns;  // the moment its budget runs from
   };
   std::deque<Undecided> undecided;
+  // The caller's time inside push(): a chunk's budget runs from its arrival plus the time since
+  // then that the caller spent elsewhere (see time_inside.hpp), so that only the denoiser's own
+  // backlog sheds.
+  TimeInside caller_inside;
   std::atomic<std::uint64_t> next_delivered{0};  // every chunk below this seq has been delivered
-  std::int64_t pending_arrived_ns = 0;
+  std::int64_t pending_budget_from_ns = 0;
   // Written by submit() (the producer's or the deadline watch's), read by counts() at any time.
   std::atomic<std::uint64_t> shed{0}, dropped{0};
 
@@ -252,17 +258,17 @@ struct Denoiser::Impl {
   }
 
   std::size_t limit() const { return std::max<std::size_t>(1, config.chunks_in_flight); }
-  static constexpr std::size_t kLiveHelpChunks = 4;
+  std::int64_t budget_ns() const { return std::chrono::duration_cast<std::chrono::nanoseconds>(config.max_latency).count(); }
 
-  // Whether a chunk submitted now would wait past half the budget: the graph is full, or the
-  // oldest chunk the model has not decided arrived that long ago.
-  bool overloaded() {
+  // How long the oldest chunk the model has not decided has used of its budget; 0 when none is.
+  std::int64_t backlog_age_ns() {
     const std::uint64_t done = next_delivered.load(std::memory_order_acquire);
     while (!undecided.empty() && undecided.front().seq < done) undecided.pop_front();
-    if (in_flight >= limit()) return true;
-    const auto budget_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(config.max_latency).count();
-    return !undecided.empty() && now_ns() - undecided.front().arrived_ns > budget_ns / 2;
+    return undecided.empty() ? 0 : now_ns() - undecided.front().budget_from_ns;
   }
+  // Whether a chunk submitted now would wait past half the budget: the graph is full, or the
+  // oldest chunk the model has not decided has waited that long.
+  bool overloaded() { return backlog_age_ns() > budget_ns() / 2 || in_flight >= limit(); }
 
   // Decides the chunk without the model and sends it to the output, in its place.
   void relieve(const WorkChunkPtr& c) {
@@ -305,10 +311,11 @@ struct Denoiser::Impl {
         relieve(c);
         return;
       }
-      undecided.push_back({c->seq, pending_arrived_ns});
-      // A live source's thread mostly waits for input, so it helps as soon as a few chunks queue
-      // up instead of at a full graph: the backlog, and so the latency, stays short.
-      if (in_flight >= kLiveHelpChunks) arena.execute([&] { graph->wait_for_all(); });
+      undecided.push_back({c->seq, pending_budget_from_ns});
+      // A live source's thread mostly waits for input, so it helps once the backlog is a quarter
+      // of the budget old instead of at a full graph: the latency stays short, and the drain it
+      // joins is deep enough to keep both threads busy.
+      if (backlog_age_ns() > budget_ns() / 4) arena.execute([&] { graph->wait_for_all(); });
     }
     c->shard_seq = next_shard_chunk++;
     if (operating_point) place_probes(*c);
@@ -352,9 +359,21 @@ struct Denoiser::Impl {
 
   // `arrived_ns` < 0: the events arrive now.
   void push(std::span<const Event> events, std::int64_t arrived_ns) {
+    const std::int64_t entered_call = now_ns();
     std::lock_guard lock(producer);
     const bool given = arrived_ns >= 0;
-    if (!given) arrived_ns = now_ns();
+    if (!given) arrived_ns = entered_call;
+    const bool budgeted = config.overload != Overload::block;
+    const std::int64_t budget_from =
+        budgeted && arrived_ns < entered_call ? entered_call - caller_inside.inside(arrived_ns, entered_call) : arrived_ns;
+    struct RecordCall {
+      Impl& self;
+      std::int64_t entered;
+      bool on;
+      ~RecordCall() {
+        if (on) self.caller_inside.record(entered, now_ns());
+      }
+    } record_call{*this, entered_call, budgeted};
     // Each shard takes its share of a chunk: batch_size per shard fills the model's batches.
     const std::size_t chunk_size = config.mode == Mode::sequential ? 1 : config.batch_size * static_cast<std::size_t>(shard_count);
     const bool timing = recording;
@@ -370,7 +389,7 @@ struct Denoiser::Impl {
         pending->events.reserve(chunk_size);
         pending->decisions.reserve(chunk_size);
         pending_since = std::chrono::steady_clock::now();
-        pending_arrived_ns = arrived_ns;
+        pending_budget_from_ns = budget_from;
       }
       Event e = in;
       Decision d;

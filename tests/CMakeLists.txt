@@ -37,6 +37,7 @@ add_executable(evdenoise_tests
   stages/filters_test.cpp
   pipeline/denoiser_test.cpp
   pipeline/latency_histogram_test.cpp
+  pipeline/time_inside_test.cpp
   pipeline/embedding_api_test.cpp
   pipeline/evaluation_test.cpp
   app/programs_test.cpp

@@ -363,8 +363,9 @@ TEST(Denoiser, FiltersThroughThePipelineDecideAsTheFilterAlone) {
   }
 }
 
-// Under overload a live source cannot wait: events that arrived long ago (past half the budget)
-// are decided, in their place, by the fallback filter (shed) or removed (drop), and say so. The
+// Under overload a live source cannot wait: events that would wait for the model (here the graph
+// holds one chunk, and the events come faster than it decides them) are decided, in their
+// place, by the fallback filter (shed) or removed (drop), and say so. The
 // fallback has seen every event, so each shed decision is the one the filter alone gives on the
 // whole stream; every event still has exactly one decision, in input order, and the counts add up.
 TEST(Denoiser, UnderOverloadShedAndDropDecideWhatWouldMissTheBudgetAndCountIt) {
@@ -378,7 +379,7 @@ TEST(Denoiser, UnderOverloadShedAndDropDecideWhatWouldMissTheBudgetAndCountIt) {
     c.geometry = g;
     c.threads = 2;
     c.overload = policy;
-    c.max_latency = std::chrono::microseconds(1000);
+    c.chunks_in_flight = 1;
     Denoiser d(model, c);
     std::vector<Event> seen;
     std::vector<Decision> decided;
@@ -386,9 +387,7 @@ TEST(Denoiser, UnderOverloadShedAndDropDecideWhatWouldMissTheBudgetAndCountIt) {
       seen.insert(seen.end(), ev.begin(), ev.end());
       decided.insert(decided.end(), dec.begin(), dec.end());
     });
-    // Arrived a second ago: the budget is spent before the model has seen them.
-    const auto arrived = std::chrono::steady_clock::now() - std::chrono::seconds(1);
-    for (std::size_t i = 0; i < events.size(); i += 1000) d.push(std::span<const Event>(events.data() + i, 1000), arrived);
+    for (std::size_t i = 0; i < events.size(); i += 1000) d.push(std::span<const Event>(events.data() + i, 1000));
     d.flush();
     ASSERT_EQ(seen.size(), events.size());
     for (std::size_t i = 0; i < events.size(); ++i) ASSERT_EQ(seen[i], events[i]) << "event " << i;
@@ -432,6 +431,35 @@ TEST(Denoiser, WithinTheBudgetShedDecidesAsBlockDoes) {
   for (std::size_t i = 0; i < events.size(); ++i) {
     ASSERT_EQ(shed[i].score, blocked[i].score) << i;
     ASSERT_EQ(shed[i].by, kByDenoiser) << i;
+  }
+}
+
+// The budget is the denoiser's: events that arrived long ago while the caller was elsewhere (a
+// source that delivers late, a link with a constant delay) are not shed for it, while those that
+// waited on a full graph are, whatever their arrival.
+TEST(Denoiser, LatenessFromBeforeTheEventsReachedItIsNotShedFor) {
+  const Geometry g{48, 32};
+  const auto events = test::crowded_stream(g, 6000, 47);
+  auto model = std::make_shared<const GnnTransformer>(GnnTransformer::random(ModelSpec{}, 2));
+  for (const std::size_t in_flight : {std::size_t{1} << 20, std::size_t{1}}) {
+    DenoiserConfig c;
+    c.geometry = g;
+    c.threads = 2;
+    c.overload = Overload::shed;
+    c.max_latency = std::chrono::milliseconds(100);
+    c.chunks_in_flight = in_flight;
+    Denoiser d(model, c);
+    std::vector<Decision> out;
+    for (std::size_t i = 0; i < events.size(); i += 1000) {
+      // A second late on arrival, five times the budget; the caller then waits for the model.
+      d.push(std::span<const Event>(events.data() + i, 1000), std::chrono::steady_clock::now() - std::chrono::seconds(1));
+      if (in_flight > 1) d.flush();
+    }
+    d.flush();
+    d.pull(out);
+    ASSERT_EQ(out.size(), events.size());
+    if (in_flight > 1) EXPECT_EQ(d.counts().shed, 0u);
+    else EXPECT_GT(d.counts().shed, 0u);
   }
 }
 

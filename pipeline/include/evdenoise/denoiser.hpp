@@ -19,7 +19,11 @@
 // would wait past half of `max_latency` for the model (the graph full, or the oldest undecided
 // chunk that old) is decided at once, in its place in the stream, by the fallback filter (shed)
 // or not at all (drop: keep = 0); its decisions say so (Decision::by) and DenoiserCounts counts
-// them. Overload::block (the default) waits, as a file wants.
+// them. An event's wait counts from its arrival, less the time since then that the caller spent
+// outside push() (a source that delivered late, a thread the machine did not run: lateness that
+// shedding cannot win back). Under those two, push() also runs graph work once the oldest
+// undecided chunk has waited a quarter of `max_latency`, not only at a full graph.
+// Overload::block (the default) waits, as a file wants.
 //
 // The arena asks TBB for `threads - 1` workers; TBB grants at most its global limit minus one
 // (by default the core count minus one). A program that wants more threads than cores raises
@@ -97,8 +101,9 @@ class Denoiser {
   // works on it before returning (Overload::block). push(), flush() and counts() belong to one
   // producer thread.
   void push(std::span<const Event> events);
-  // The same, for events that arrived at `arrived` (a driver's packet time): latencies and the
-  // overload budget count from then rather than from the call.
+  // The same, for events that arrived at `arrived` (a driver's packet time): latencies count
+  // from then rather than from the call, and so does the overload budget, less the caller's time
+  // outside push() since then.
   void push(std::span<const Event> events, std::chrono::steady_clock::time_point arrived);
   // Sends any partial batch and waits until every pushed event has its decision. The destructor
   // does the same.
