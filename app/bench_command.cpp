@@ -59,14 +59,21 @@ struct PacedResult {
   std::string label;
   double target_rate = 0, achieved_rate = 0;
   std::uint64_t events = 0, shed = 0, dropped = 0;
+  // Slices pushed more than 5 ms after they were due, and the latest push: lateness before the
+  // denoiser had the events (the pacer woke late, or was still inside the last push()).
+  std::uint64_t late_slices = 0;
+  double max_late_ms = 0;
   LatencyHistogram latency;
-  std::vector<long> rss_kib;  // once a second
+  std::vector<long> rss_kib;               // once a second
+  std::vector<std::uint64_t> shed_so_far;  // shed and dropped, once a second
 };
 
 // Events arrive at `rate` per second: the recording looped (its own times, shifted a period per
 // loop), a slice (about a millisecond's worth) pushed as soon as its first event is due, with that due time as
-// its arrival, so that a pipeline that falls behind shows it in the latency.
-PacedResult paced_run(Denoiser& denoiser, const EventChunk& recording, std::int64_t period, double rate, double seconds) {
+// its arrival, so that a pipeline that falls behind shows it in the latency. Between slices the
+// pacer spins (`spin`) or sleeps: a sleeping thread on a VM can wake tens of milliseconds late
+// (bench/wakeup-gaps.py), a lateness of the simulated source rather than of the pipeline.
+PacedResult paced_run(Denoiser& denoiser, const EventChunk& recording, std::int64_t period, double rate, double seconds, bool spin) {
   using clock = std::chrono::steady_clock;
   PacedResult r;
   r.target_rate = rate;
@@ -82,12 +89,15 @@ PacedResult paced_run(Denoiser& denoiser, const EventChunk& recording, std::int6
     if (elapsed >= seconds || stop_requested()) break;
     if (now >= next_sample) {
       r.rss_kib.push_back(rss_kib());
+      const DenoiserCounts c = denoiser.counts();
+      r.shed_so_far.push_back(c.shed + c.dropped);
       next_sample += std::chrono::seconds(1);
     }
     const auto due = static_cast<std::uint64_t>(elapsed * rate);
     if (due <= pushed) {
       const double wait_s = (static_cast<double>(pushed) + 1) / rate - elapsed;
-      std::this_thread::sleep_for(std::chrono::duration<double>(std::min(wait_s, 100e-6)));
+      if (spin) std::this_thread::yield();
+      else std::this_thread::sleep_for(std::chrono::duration<double>(std::min(wait_s, 100e-6)));
       continue;
     }
     // At most a 1024th of a second's worth at a time, so that arrivals stay fine-grained.
@@ -98,6 +108,9 @@ PacedResult paced_run(Denoiser& denoiser, const EventChunk& recording, std::int6
     slice.assign(recording.events.begin() + static_cast<long>(at), recording.events.begin() + static_cast<long>(at + n));
     for (Event& e : slice) e.t += shift;
     const auto arrived = start + std::chrono::duration_cast<clock::duration>(std::chrono::duration<double>(static_cast<double>(pushed) / rate));
+    const double late_ms = std::chrono::duration<double, std::milli>(clock::now() - arrived).count();
+    r.late_slices += late_ms > 5;
+    r.max_late_ms = std::max(r.max_late_ms, late_ms);
     denoiser.push(slice, arrived);
     denoiser.pull(drain);
     drain.clear();
@@ -151,6 +164,7 @@ Runner add_bench_command(CLI::App& app) {
     std::vector<double> load;
     double seconds = 10;
     std::string histogram = "bench-latency.png";
+    std::string pacer = "sleep";
     ReaderFlags reader;
     DenoiserFlags denoiser;
   };
@@ -168,6 +182,9 @@ Runner add_bench_command(CLI::App& app) {
       ->check(CLI::PositiveNumber);
   cmd->add_option("--seconds", a->seconds, "paced: how long each paced run lasts")->check(CLI::PositiveNumber)->capture_default_str();
   cmd->add_option("--histogram", a->histogram, "paced: the latency distributions as a PNG")->capture_default_str();
+  cmd->add_option("--pacer", a->pacer, "paced: between slices the source thread spins (a sensor that is never late) or sleeps")
+      ->check(CLI::IsMember({"spin", "sleep"}))
+      ->capture_default_str();
   a->reader.add_to(*cmd);
   a->denoiser.add_to(*cmd);
   return [a]() {
@@ -251,14 +268,14 @@ Runner add_bench_command(CLI::App& app) {
       const std::string policy = flags.overload.empty() ? "block" : flags.overload;
       if (flags.overload.empty()) flags.overload = "block";
       if (capacity > 0) std::printf("capacity (unpaced, batch, %d threads, median of %d): %.2f Mev/s\n", flags.threads, a->repeat, capacity / 1e6);
-      std::printf("\n| load | rate (Mev/s) | achieved | latency p50 (ms) | p99 (ms) | p99.9 (ms) | max (ms) | shed | dropped | RSS after 1 min, min-max (MiB) |\n");
-      std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
+      std::printf("\n| load | rate (Mev/s) | achieved | latency p50 (ms) | p99 (ms) | p99.9 (ms) | max (ms) | shed | dropped | slices pushed >5 ms late | latest push (ms) | RSS after 1 min, min-max (MiB) |\n");
+      std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
       std::vector<PacedResult> runs;
       nlohmann::json out = {{"input", a->in}, {"capacity_events_per_s", capacity}, {"overload", policy},
                             {"max_latency_ms", flags.max_latency_ms}, {"threads", flags.threads}, {"paced", nlohmann::json::array()}};
       for (std::size_t k = 0; k < rates.size() && !stop_requested(); ++k) {
         const auto made = flags.make(geometry, model);
-        PacedResult r = paced_run(*made, recording, period, rates[k], a->seconds);
+        PacedResult r = paced_run(*made, recording, period, rates[k], a->seconds, a->pacer == "spin");
         r.label = k < a->load.size() ? std::to_string(static_cast<int>(a->load[k])) + " %" : std::to_string(rates[k] / 1e6).substr(0, 4) + " Mev/s";
         // RSS from the first minute on when the run is that long, else from its second half.
         const std::size_t from = r.rss_kib.size() > 60 ? 60 : r.rss_kib.size() / 2;
@@ -266,14 +283,15 @@ Runner add_bench_command(CLI::App& app) {
                                                          : std::pair{r.rss_kib.end(), r.rss_kib.end()};
         const double lo_mib = lo == r.rss_kib.end() ? 0 : static_cast<double>(*lo) / 1024, hi_mib = hi == r.rss_kib.end() ? 0 : static_cast<double>(*hi) / 1024;
         const auto ms = [&](double q) { return r.latency.quantile_ns(q) / 1e6; };
-        std::printf("| %s | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %llu | %llu | %.0f-%.0f |\n", r.label.c_str(), rates[k] / 1e6,
+        std::printf("| %s | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %llu | %llu | %llu | %.1f | %.0f-%.0f |\n", r.label.c_str(), rates[k] / 1e6,
                     r.achieved_rate / 1e6, ms(0.5), ms(0.99), ms(0.999), static_cast<double>(r.latency.max_ns()) / 1e6,
-                    static_cast<unsigned long long>(r.shed), static_cast<unsigned long long>(r.dropped), lo_mib, hi_mib);
+                    static_cast<unsigned long long>(r.shed), static_cast<unsigned long long>(r.dropped),
+                    static_cast<unsigned long long>(r.late_slices), r.max_late_ms, lo_mib, hi_mib);
         std::fflush(stdout);
         out["paced"].push_back({{"label", r.label}, {"rate", rates[k]}, {"achieved_rate", r.achieved_rate}, {"events", r.events},
                                 {"latency_p50_ms", ms(0.5)}, {"latency_p99_ms", ms(0.99)}, {"latency_p999_ms", ms(0.999)},
                                 {"latency_max_ms", static_cast<double>(r.latency.max_ns()) / 1e6}, {"shed", r.shed}, {"dropped", r.dropped},
-                                {"rss_kib_per_second", r.rss_kib}});
+                                {"late_slices", r.late_slices}, {"latest_push_ms", r.max_late_ms}, {"rss_kib_per_second", r.rss_kib}, {"shed_and_dropped_by_second", r.shed_so_far}});
         runs.push_back(std::move(r));
       }
       const std::string decider = flags.filter.empty() ? "model " + std::filesystem::path(flags.model_path()).filename().string()
