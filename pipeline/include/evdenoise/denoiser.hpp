@@ -19,9 +19,9 @@
 // would wait past half of `max_latency` for the model (the graph full, or the oldest undecided
 // chunk that old) is decided at once, in its place in the stream, by the fallback filter (shed)
 // or not at all (drop: keep = 0); its decisions say so (Decision::by) and DenoiserCounts counts
-// them. An event's wait counts from its arrival, less the time since then that the caller spent
-// outside push() (a source that delivered late, a thread the machine did not run: lateness that
-// shedding cannot win back). Under those two, push() also runs graph work once the oldest
+// them. An event's wait counts from its arrival, less the time until the push() that brings it
+// that the caller spent outside push() (a source that delivered late, a thread the machine did
+// not run: lateness that shedding cannot win back); flush() counts as outside. Under those two, push() also runs graph work once the oldest
 // undecided chunk has waited a quarter of `max_latency`, not only at a full graph.
 // Overload::block (the default) waits, as a file wants.
 //
