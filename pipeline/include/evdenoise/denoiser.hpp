@@ -21,9 +21,9 @@
 // or not at all (drop: keep = 0); its decisions say so (Decision::by) and DenoiserCounts counts
 // them. An event's wait counts from its arrival, less the time until the push() that brings it
 // that the caller spent outside push() (a source that delivered late, a thread the machine did
-// not run: lateness that shedding cannot win back); flush() counts as outside. Under those two, push() also runs graph work once the oldest
-// undecided chunk has waited a quarter of `max_latency`, not only at a full graph.
-// Overload::block (the default) waits, as a file wants.
+// not run: lateness that shedding cannot win back); flush() counts as outside. Under those two,
+// push() also runs graph work once the oldest undecided chunk has waited a quarter of
+// `max_latency`, not only at a full graph. Overload::block (the default) waits, as a file wants.
 //
 // The arena asks TBB for `threads - 1` workers; TBB grants at most its global limit minus one
 // (by default the core count minus one). A program that wants more threads than cores raises
