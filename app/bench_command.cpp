@@ -250,7 +250,7 @@ Runner add_bench_command(CLI::App& app) {
       install_stop_handlers();
       DenoiserFlags flags = a->denoiser;
       flags.mode = "batch";
-      tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(flags.threads));
+      tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads_for_tbb(flags.config(geometry))));
       std::vector<double> rates;
       double capacity = 0;
       if (!a->load.empty()) {
@@ -268,6 +268,9 @@ Runner add_bench_command(CLI::App& app) {
       const std::string policy = flags.overload.empty() ? "block" : flags.overload;
       if (flags.overload.empty()) flags.overload = "block";
       if (capacity > 0) std::printf("capacity (unpaced, batch, %d threads, median of %d): %.2f Mev/s\n", flags.threads, a->repeat, capacity / 1e6);
+      const bool beside = threads_for_tbb(flags.config(geometry)) > flags.threads;
+      const std::string threads_said = std::to_string(flags.threads) + (beside ? " threads beside the source's" : " threads, the source's included");
+      std::printf("paced: overload %s, %s\n", policy.c_str(), threads_said.c_str());
       std::printf("\n| load | rate (Mev/s) | achieved | latency p50 (ms) | p99 (ms) | p99.9 (ms) | max (ms) | shed | dropped | slices pushed >5 ms late | latest push (ms) | RSS after 1 min, min-max (MiB) |\n");
       std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
       std::vector<PacedResult> runs;
@@ -297,7 +300,7 @@ Runner add_bench_command(CLI::App& app) {
       const std::string decider = flags.filter.empty() ? "model " + std::filesystem::path(flags.model_path()).filename().string()
                                                        : "filter " + flags.filter;
       write_latency_png(a->histogram, runs,
-                        decider + ", overload " + policy + ", " + std::to_string(flags.threads) + " threads, " +
+                        decider + ", overload " + policy + ", " + threads_said + ", " +
                             std::filesystem::path(a->in).filename().string());
       std::ofstream(a->json) << out.dump(2) << "\n";
       std::printf("\nresults written to %s, the latency histogram to %s\n", a->json.c_str(), a->histogram.c_str());

@@ -23,7 +23,7 @@ void DenoiserFlags::add_to(CLI::App& c) {
   f->excludes(m);
   c.add_option("--mode", mode, "batch (micro-batches) or sequential (one event at a time)")->check(CLI::IsMember({"batch", "sequential"}))->capture_default_str();
   c.add_option("--batch", batch, "events per micro-batch")->check(CLI::Range(1, 1 << 20))->capture_default_str();
-  c.add_option("--threads", threads, "threads in all, the calling one included")->check(CLI::Range(1, 256))->capture_default_str();
+  c.add_option("--threads", threads, "threads that denoise: the reading one among them, or beside them under --overload shed or drop (a live source's, which mostly waits)")->check(CLI::Range(1, 256))->capture_default_str();
   c.add_option("--shards", shards, "index shards (default: one per thread in batch mode, one in sequential mode)")->check(CLI::Range(0, 256));
   c.add_option("--tile-width", tile_width, "sensor columns per index tile")->check(CLI::Range(1, 1 << 16))->capture_default_str();
   c.add_option("--in-flight", in_flight, "chunks (of batch x shards events) inside the pipeline at most")->check(CLI::Range(1, 1 << 16))->capture_default_str();

@@ -80,11 +80,13 @@ Runner add_filter_command(CLI::App& app) {
     ReaderOptions ro = a->reader.options();
     ro.stop = &stop_requested();
     auto reader = open_reader(a->in, ro);
-    // The program may set TBB's global limit for itself: `threads` in all, this reading thread included.
-    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(a->denoiser.threads));
     const auto model = a->denoiser.load_model();
     // A network source cannot be held back; a pipe can (its writer waits), as a file can.
     a->denoiser.live_source = endpoint_of(a->in) == Endpoint::tcp_connect;
+    // The program may set TBB's global limit for itself: `threads`, and this reading thread
+    // beside them when it is a live source's.
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism,
+                              static_cast<std::size_t>(threads_for_tbb(a->denoiser.config(reader->geometry()))));
     auto denoiser = a->denoiser.make(reader->geometry(), model);
     const bool overload_policy = denoiser->config().overload != Overload::block;
     WriterOptions wo;

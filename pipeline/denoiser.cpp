@@ -39,6 +39,9 @@ std::shared_ptr<const GnnTransformer> load_model(const std::string& path) {
 namespace flow = tbb::flow;
 
 namespace {
+// Under shed and drop the caller is a live source's thread and stands beside the workers.
+bool caller_beside_workers(const DenoiserConfig& c) { return c.overload != Overload::block && c.mode == Mode::batch; }
+
 std::int64_t now_ns() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
@@ -49,7 +52,8 @@ struct Denoiser::Impl {
   // an arena for more workers than it leaves only draws a warning, so ask for what there is.
   static int available_workers(const DenoiserConfig& c) {
     const auto limit = static_cast<int>(tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism));
-    return std::max(0, std::min(std::max(1, c.threads), limit) - 1);
+    const int wanted = threads_for_tbb(c) - 1;
+    return std::max(0, std::min(wanted, limit - 1));
   }
 
   std::shared_ptr<const GnnTransformer> model;  // either the model
@@ -130,8 +134,8 @@ struct Denoiser::Impl {
   LatencyHistogram latencies;
 
   Impl(std::shared_ptr<const GnnTransformer> m, std::unique_ptr<EventFilter> f, DenoiserConfig c)
-      // `threads` counts the caller's thread: the arena keeps a slot for it and asks for
-      // threads - 1 workers. The caller pushes, and helps run the graph whenever it is full.
+      // The arena keeps a slot for the caller, which pushes and helps run the graph when it is
+      // full (or, beside the workers, when the backlog gets old).
       : model(std::move(m)), filter(std::move(f)), config(c), workers(available_workers(c)), arena(workers + 1, 1) {
     if (!config.geometry.known()) throw std::invalid_argument("Denoiser needs the sensor geometry");
     if (!model && !filter) throw std::invalid_argument("Denoiser needs a model or a filter");
@@ -442,6 +446,11 @@ struct Denoiser::Impl {
   }
   std::jthread deadline_watch;  // last member: stopped and joined before the rest goes
 };
+
+int threads_for_tbb(const DenoiserConfig& config) {
+  const int threads = std::max(1, config.threads);
+  return caller_beside_workers(config) ? threads + 1 : threads;
+}
 
 Denoiser::Denoiser(std::shared_ptr<const GnnTransformer> model, DenoiserConfig config)
     : impl_(std::make_unique<Impl>(std::move(model), nullptr, config)) {}

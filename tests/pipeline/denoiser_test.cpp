@@ -3,7 +3,9 @@
 // 1 and 2 threads, every shard count and tile width, and equal to a single-threaded brute-force
 // reference; and the golden stream's p_real through the whole pipeline.
 #include <gtest/gtest.h>
+#include <tbb/global_control.h>
 
+#include <atomic>
 #include <fstream>
 #include <sstream>
 #include <thread>
@@ -461,6 +463,44 @@ TEST(Denoiser, LatenessFromBeforeTheEventsReachedItIsNotShedFor) {
     if (in_flight > 1) EXPECT_EQ(d.counts().shed, 0u);
     else EXPECT_GT(d.counts().shed, 0u);
   }
+}
+
+// Under shed and drop the caller is a live source's thread: `threads` workers run beside it, and
+// with the budget far away it never runs graph work, so every decision comes from a worker. Under
+// block with one thread the caller is the only one, and every decision is made on it.
+TEST(Denoiser, UnderShedAndDropTheSourcesThreadStandsBesideTheWorkers) {
+  const Geometry g{40, 30};
+  // Whole chunks (one shard of 256), so that no partial one is left to the deadline's thread.
+  const auto events = test::crowded_stream(g, 16 * 256, 53);
+  auto model = std::make_shared<const GnnTransformer>(GnnTransformer::random(ModelSpec{}, 2));
+  for (const Overload policy : {Overload::shed, Overload::drop, Overload::block}) {
+    DenoiserConfig c;
+    c.geometry = g;
+    c.threads = 1;
+    c.overload = policy;
+    c.max_latency = std::chrono::hours(1);
+    c.chunks_in_flight = 1 << 20;
+    ASSERT_EQ(threads_for_tbb(c), policy == Overload::block ? 1 : 2);
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads_for_tbb(c)));
+    const auto caller = std::this_thread::get_id();
+    std::atomic<std::size_t> decided{0}, on_caller{0};
+    Denoiser d(model, c);
+    d.set_callback([&](std::span<const Event>, std::span<const Decision> dec) {
+      on_caller += std::this_thread::get_id() == caller ? dec.size() : 0;
+      decided += dec.size();
+    });
+    d.push(events);
+    // No flush(), which would join the workers: the decisions must come without the caller.
+    const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+    while (decided < events.size() && std::chrono::steady_clock::now() < give_up) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    EXPECT_EQ(decided.load(), events.size()) << static_cast<int>(policy);
+    EXPECT_EQ(on_caller.load(), policy == Overload::block ? events.size() : 0u) << static_cast<int>(policy);
+    d.flush();
+  }
+  DenoiserConfig sequential;
+  sequential.mode = Mode::sequential;
+  sequential.overload = Overload::shed;
+  EXPECT_EQ(threads_for_tbb(sequential), sequential.threads);
 }
 
 // A source that goes quiet: its partial batch is sent once its oldest event is `deadline` old,

@@ -25,9 +25,13 @@
 // push() also runs graph work once the oldest undecided chunk has waited a quarter of
 // `max_latency`, not only at a full graph. Overload::block (the default) waits, as a file wants.
 //
-// The arena asks TBB for `threads - 1` workers; TBB grants at most its global limit minus one
-// (by default the core count minus one). A program that wants more threads than cores raises
-// that limit itself with tbb::global_control; the library never does.
+// Threads: under block the caller's thread is one of `threads` (the arena asks for `threads - 1`
+// workers, and the caller helps whenever the graph is full). Under shed and drop in batch mode
+// the caller is a live source's thread, which mostly waits for its input: the arena asks for
+// `threads` workers beside it, so that the model keeps every core while the source sleeps, and
+// the caller joins them only when behind. TBB grants at most its global limit minus one worker
+// (by default the core count minus one); threads_for_tbb() says what limit a configuration
+// wants. A program raises the limit itself with tbb::global_control; the library never does.
 #pragma once
 
 #include <chrono>
@@ -63,7 +67,7 @@ struct DenoiserConfig {
   Mode mode = Mode::batch;
   std::size_t batch_size = 256;
   std::chrono::microseconds deadline{2000};  // a partial chunk older than this is sent (batch mode), even if no push follows
-  int threads = 2;      // in all, the caller's thread included
+  int threads = 2;      // that run the graph: under block the caller's included, under shed and drop beside it
   int shards = 0;       // 0: one per thread in batch mode, one in sequential mode
   int tile_width = 32;  // columns per tile
   float threshold = -1; // < 0: the model's own
@@ -80,6 +84,10 @@ struct DenoiserCounts {
   std::uint64_t in = 0, kept = 0, removed = 0, invalid = 0, clamped = 0;
   std::uint64_t shed = 0, dropped = 0;  // valid events decided by the fallback, or dropped, under overload
 };
+
+// The threads that tbb::global_control::max_allowed_parallelism must allow for `config` to run
+// as asked: `threads`, plus the caller's under shed and drop in batch mode.
+int threads_for_tbb(const DenoiserConfig& config);
 
 class Denoiser {
  public:
