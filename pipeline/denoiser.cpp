@@ -270,9 +270,13 @@ struct Denoiser::Impl {
     while (!undecided.empty() && undecided.front().seq < done) undecided.pop_front();
     return undecided.empty() ? 0 : now_ns() - undecided.front().budget_from_ns;
   }
-  // Whether a chunk submitted now would wait past half the budget: the graph is full, or the
-  // oldest chunk the model has not decided has waited that long.
-  bool overloaded() { return backlog_age_ns() > budget_ns() / 2 || in_flight >= limit(); }
+  // Whether a chunk whose wait counts from `budget_from_ns`, submitted now, would wait past half
+  // the budget: it has waited that long already, the oldest chunk the model has not decided has,
+  // or the graph is full.
+  bool overloaded(std::int64_t budget_from_ns) {
+    const std::int64_t half = budget_ns() / 2;
+    return now_ns() - budget_from_ns > half || backlog_age_ns() > half || in_flight >= limit();
+  }
 
   // Decides the chunk without the model and sends it to the output, in its place.
   void relieve(const WorkChunkPtr& c) {
@@ -302,7 +306,7 @@ struct Denoiser::Impl {
     WorkChunkPtr c = std::move(pending);
     pending.reset();
     if (config.overload != Overload::block && config.mode == Mode::batch && workers > 0) {
-      const bool relieved = overloaded();
+      const bool relieved = overloaded(pending_budget_from_ns);
       if (fallback) {
         if (relieved) {
           fallback->decide(c->events, c->decisions);
@@ -316,10 +320,10 @@ struct Denoiser::Impl {
         return;
       }
       undecided.push_back({c->seq, pending_budget_from_ns});
-      // A live source's thread mostly waits for input, so it helps once the backlog is a quarter
-      // of the budget old instead of at a full graph: the latency stays short, and the drain it
-      // joins is deep enough to keep both threads busy.
-      if (backlog_age_ns() > budget_ns() / 4) arena.execute([&] { graph->wait_for_all(); });
+      // Beside as many workers as it asked for, the caller's help would only oversubscribe the
+      // cores and keep it from its input. Beside fewer (TBB's limit not raised), it helps once the
+      // backlog is a quarter of the budget old: the drain it joins keeps both threads busy.
+      if (workers < std::max(1, config.threads) && backlog_age_ns() > budget_ns() / 4) arena.execute([&] { graph->wait_for_all(); });
     }
     c->shard_seq = next_shard_chunk++;
     if (operating_point) place_probes(*c);
