@@ -270,13 +270,11 @@ struct Denoiser::Impl {
     while (!undecided.empty() && undecided.front().seq < done) undecided.pop_front();
     return undecided.empty() ? 0 : now_ns() - undecided.front().budget_from_ns;
   }
-  // Whether a chunk whose wait counts from `budget_from_ns`, submitted now, would wait past half
-  // the budget: it has waited that long already, the oldest chunk the model has not decided has,
-  // or the graph is full.
-  bool overloaded(std::int64_t budget_from_ns) {
-    const std::int64_t half = budget_ns() / 2;
-    return now_ns() - budget_from_ns > half || backlog_age_ns() > half || in_flight >= limit();
-  }
+  // Whether a chunk submitted now would wait past half the budget behind the others: the graph is
+  // full, or the oldest chunk the model has not decided has waited that long. (Not its own wait:
+  // with nothing ahead of it the model decides it in well under a millisecond, and on two cores
+  // shared with two workers that wait is mostly the caller preempted inside push().)
+  bool overloaded() { return backlog_age_ns() > budget_ns() / 2 || in_flight >= limit(); }
 
   // Decides the chunk without the model and sends it to the output, in its place.
   void relieve(const WorkChunkPtr& c) {
@@ -306,7 +304,7 @@ struct Denoiser::Impl {
     WorkChunkPtr c = std::move(pending);
     pending.reset();
     if (config.overload != Overload::block && config.mode == Mode::batch && workers > 0) {
-      const bool relieved = overloaded(pending_budget_from_ns);
+      const bool relieved = overloaded();
       if (fallback) {
         if (relieved) {
           fallback->decide(c->events, c->decisions);

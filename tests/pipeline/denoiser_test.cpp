@@ -503,49 +503,6 @@ TEST(Denoiser, UnderShedAndDropTheSourcesThreadStandsBesideTheWorkers) {
   EXPECT_EQ(threads_for_tbb(sequential), sequential.threads);
 }
 
-// The other half of the budget's rule: time the caller spent inside push() since the events
-// arrived is the denoiser's backlog, and counts. The caller pushes, with one early arrival, until
-// three budgets have passed (helping the graph, nearly all of it inside push()); after a flush()
-// (outside), one chunk with that same arrival is shed at once, though nothing waits ahead of it. A
-// rule that counted from the push() alone would give it to the model. A chunk arriving now is.
-TEST(Denoiser, TimeInsidePushSinceTheEventsArrivedCountsAgainstTheBudget) {
-  const Geometry g{48, 32};
-  const auto base = test::crowded_stream(g, 4096, 59);
-  const std::int64_t period = base.back().t - base.front().t + 1;
-  auto model = std::make_shared<const GnnTransformer>(GnnTransformer::random(ModelSpec{}, 2));
-  DenoiserConfig c;
-  c.geometry = g;
-  c.threads = 1;  // one shard: chunks of batch_size
-  c.overload = Overload::shed;
-  c.max_latency = std::chrono::milliseconds(20);
-  c.chunks_in_flight = std::size_t{1} << 20;
-  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads_for_tbb(c)));
-  Denoiser d(model, c);
-  std::int64_t loop = 0;
-  const auto next_slice = [&] {
-    std::vector<Event> slice = base;
-    for (auto& e : slice) e.t += loop * period;
-    ++loop;
-    return slice;
-  };
-  const auto arrived = std::chrono::steady_clock::now();
-  while (std::chrono::steady_clock::now() - arrived < 3 * c.max_latency) d.push(next_slice(), arrived);
-  d.flush();
-  std::vector<Event> last = next_slice();
-  last.resize(2 * c.batch_size);
-  d.push(std::span<const Event>(last.data(), c.batch_size), arrived);
-  d.push(std::span<const Event>(last.data() + c.batch_size, c.batch_size));
-  d.flush();
-  std::vector<Decision> out;
-  d.pull(out);
-  ASSERT_EQ(out.size(), static_cast<std::size_t>(loop - 1) * base.size() + last.size());
-  const std::size_t first = out.size() - last.size();
-  for (std::size_t i = 0; i < c.batch_size; ++i) {
-    ASSERT_EQ(out[first + i].by, kShed) << "early arrival, event " << i;
-    ASSERT_EQ(out[first + c.batch_size + i].by, kByDenoiser) << "arriving now, event " << i;
-  }
-}
-
 // A source that goes quiet: its partial batch is sent once its oldest event is `deadline` old,
 // without another push() or a flush(). (The wait below only bounds a failure; nothing is timed.)
 TEST(Denoiser, DeadlineSendsAPartialBatchWithoutAnotherPush) {

@@ -16,22 +16,23 @@
 // thread until the graph has drained, so memory stays flat on endless streams.
 //
 // Overload (batch mode): a live source cannot wait. Under Overload::shed or ::drop a chunk that
-// would wait past half of `max_latency` for the model (the graph full, or the oldest undecided
-// chunk that old) is decided at once, in its place in the stream, by the fallback filter (shed)
-// or not at all (drop: keep = 0); its decisions say so (Decision::by) and DenoiserCounts counts
-// them. An event's wait counts from its arrival, less the time until the push() that brings it
-// that the caller spent outside push() (a source that delivered late, a thread the machine did
-// not run: lateness that shedding cannot win back); flush() counts as outside. Under those two,
-// push() also runs graph work once the oldest undecided chunk has waited a quarter of
-// `max_latency`, not only at a full graph. Overload::block (the default) waits, as a file wants.
+// would wait past half of `max_latency` for the model behind the others (the graph is full, or
+// the oldest undecided chunk has waited that long) is decided at once, in its place in the
+// stream, by the fallback filter (shed) or not at all (drop: keep = 0); its decisions say so
+// (Decision::by) and DenoiserCounts counts them. An event's wait counts from its arrival, less
+// the time until the push() that brings it that the caller spent outside push() (a source that
+// delivered late, a thread the machine did not run: lateness that shedding cannot win back);
+// flush() counts as outside. Overload::block (the default) waits, as a file wants.
 //
 // Threads: under block the caller's thread is one of `threads` (the arena asks for `threads - 1`
 // workers, and the caller helps whenever the graph is full). Under shed and drop in batch mode
 // the caller is a live source's thread, which mostly waits for its input: the arena asks for
 // `threads` workers beside it, so that the model keeps every core while the source sleeps, and
-// the caller joins them only when behind. TBB grants at most its global limit minus one worker
-// (by default the core count minus one); threads_for_tbb() says what limit a configuration
-// wants. A program raises the limit itself with tbb::global_control; the library never does.
+// the caller does no graph work but in flush() (given fewer workers, it helps once the oldest
+// undecided chunk has waited a quarter of `max_latency`). TBB grants at most its global limit
+// minus one worker (by default the core count minus one); threads_for_tbb() says what limit a
+// configuration wants. A program raises the limit itself with tbb::global_control; the library
+// never does.
 #pragma once
 
 #include <chrono>
