@@ -250,7 +250,8 @@ Runner add_bench_command(CLI::App& app) {
       install_stop_handlers();
       DenoiserFlags flags = a->denoiser;
       flags.mode = "batch";
-      tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads_for_tbb(flags.config(geometry))));
+      const int tbb_threads = threads_for_tbb(flags.config(geometry));
+      tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(tbb_threads));
       std::vector<double> rates;
       double capacity = 0;
       if (!a->load.empty()) {
@@ -268,8 +269,8 @@ Runner add_bench_command(CLI::App& app) {
       const std::string policy = flags.overload.empty() ? "block" : flags.overload;
       if (flags.overload.empty()) flags.overload = "block";
       if (capacity > 0) std::printf("capacity (unpaced, batch, %d threads, median of %d): %.2f Mev/s\n", flags.threads, a->repeat, capacity / 1e6);
-      const bool beside = threads_for_tbb(flags.config(geometry)) > flags.threads;
-      const std::string threads_said = std::to_string(flags.threads) + (beside ? " threads beside the source's" : " threads, the source's included");
+      const std::string threads_said =
+          std::to_string(flags.threads) + (tbb_threads > flags.threads ? " threads beside the source's" : " threads, the source's included");
       std::printf("paced: overload %s, %s\n", policy.c_str(), threads_said.c_str());
       std::printf("\n| load | rate (Mev/s) | achieved | latency p50 (ms) | p99 (ms) | p99.9 (ms) | max (ms) | shed | dropped | slices pushed >5 ms late | latest push (ms) | RSS after 1 min, min-max (MiB) |\n");
       std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|\n");

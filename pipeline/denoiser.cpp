@@ -135,7 +135,7 @@ struct Denoiser::Impl {
 
   Impl(std::shared_ptr<const GnnTransformer> m, std::unique_ptr<EventFilter> f, DenoiserConfig c)
       // The arena keeps a slot for the caller, which pushes and helps run the graph when it is
-      // full (or, beside the workers, when the backlog gets old).
+      // full (or, beside fewer workers than it asked for, when the backlog gets old).
       : model(std::move(m)), filter(std::move(f)), config(c), workers(available_workers(c)), arena(workers + 1, 1) {
     if (!config.geometry.known()) throw std::invalid_argument("Denoiser needs the sensor geometry");
     if (!model && !filter) throw std::invalid_argument("Denoiser needs a model or a filter");
