@@ -140,6 +140,13 @@ Runner add_model_command(CLI::App& app) {
   operating->add_option("--horizon-ms", a->horizon_ms, "the memory of the score histograms, ms of stream time")->check(CLI::Range(0.001, 1e9))->capture_default_str();
   operating->add_option("--min-probes", a->operating.min_probes, "probes seen before the threshold adapts")->check(CLI::Range(1, 1 << 30))->capture_default_str();
   operating->add_option("--update-every", a->operating.update_every, "events between two updates of the threshold")->check(CLI::Range(1, 1 << 30))->capture_default_str();
+  operating->add_option("--shift-cost", a->operating.shift_cost,
+                        "what a cut pays per logit it moves from the model's threshold, in shares of all events (0: nothing)")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  operating->add_option("--max-shift", a->operating.max_shift, "how many logits the cut may move from the model's threshold at most")
+      ->check(CLI::Range(0.f, OperatingPointParams::kNoShiftLimit))
+      ->capture_default_str();
   operating->add_option("--threshold", a->threshold,
                         "the fixed threshold (default: kept): the decision in MODE fixed, and on graph samples, which have no stream to adapt to")
       ->check(CLI::Range(0.0, 1.0));
@@ -154,7 +161,9 @@ Runner add_model_command(CLI::App& app) {
       file.metadata["operating_point_with"] = "evdenoise model operating-point " + a->in + " " + a->mode +
                                               (a->mode == "adaptive" ? " --probe-every " + std::to_string(a->operating.probe_every) + " --horizon-ms " +
                                                                            measure_text(a->horizon_ms, "%g") + " --min-probes " + std::to_string(a->operating.min_probes) +
-                                                                           " --update-every " + std::to_string(a->operating.update_every)
+                                                                           " --update-every " + std::to_string(a->operating.update_every) +
+                                                                           " --shift-cost " + measure_text(a->operating.shift_cost, "%g") +
+                                                                           " --max-shift " + measure_text(a->operating.max_shift, "%g")
                                                                      : "") +
                                               (a->threshold >= 0 ? " --threshold " + measure_text(a->threshold, "%g") : "") + " --out " + a->out;
       write_safetensors(a->out, file);

@@ -1,5 +1,6 @@
 #include "model/metadata.hpp"
 
+#include <cmath>
 #include <stdexcept>
 
 namespace evd {
@@ -22,6 +23,22 @@ std::int64_t metadata_integer(const std::map<std::string, std::string>& meta, co
                                 (positive  ? std::string("a positive integer")
                                  : bounded ? "an integer in " + std::to_string(lowest) + ".." + std::to_string(highest)
                                            : std::string("an integer")));
+  return v;
+}
+
+double metadata_real(const std::map<std::string, std::string>& meta, const std::string& key, double absent, double lowest, double highest) {
+  const auto it = meta.find(key);
+  if (it == meta.end()) return absent;
+  std::size_t used = 0;
+  double v = 0;
+  try {
+    v = std::stod(it->second, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == 0 || used != it->second.size() || !std::isfinite(v) || v < lowest || v > highest)
+    throw std::invalid_argument("metadata '" + key + "' = '" + it->second + "' is not a number in [" + std::to_string(lowest) + ", " +
+                                std::to_string(highest) + "]");
   return v;
 }
 

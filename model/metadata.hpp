@@ -14,4 +14,8 @@ std::int64_t metadata_integer(const std::map<std::string, std::string>& meta, co
                               std::int64_t lowest = std::numeric_limits<std::int64_t>::min(),
                               std::int64_t highest = std::numeric_limits<std::int64_t>::max());
 
+// The finite number at `key`, within [lowest, highest], or `absent` when the key is not there;
+// throws std::invalid_argument when it is not a number or out of range.
+double metadata_real(const std::map<std::string, std::string>& meta, const std::string& key, double absent, double lowest, double highest);
+
 }  // namespace evd

@@ -3,6 +3,7 @@
 #include "model/metadata.hpp"
 
 #include <algorithm>
+#include <cstdio>
 #include <stdexcept>
 
 namespace evd {
@@ -13,10 +14,18 @@ std::uint64_t parse_positive(const std::map<std::string, std::string>& meta, con
   return static_cast<std::uint64_t>(metadata_integer(meta, key, "the model has an adaptive operating point", 1, std::int64_t{1} << 40));
 }
 
+// Digits enough that the value reads back the same.
+std::string exact_text(double v) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.17g", v);
+  return text;
+}
+
 }  // namespace
 
 const std::vector<std::string>& OperatingPointParams::metadata_keys() {
-  static const std::vector<std::string> keys{"operating_point", "probe_every", "probe_horizon_us", "probe_min", "probe_update_every"};
+  static const std::vector<std::string> keys{"operating_point", "probe_every", "probe_horizon_us", "probe_min", "probe_update_every",
+                                               "probe_shift_cost", "probe_max_shift"};
   return keys;
 }
 
@@ -26,6 +35,8 @@ void OperatingPointParams::to_metadata(std::map<std::string, std::string>& meta)
   meta["probe_horizon_us"] = std::to_string(horizon_us);
   meta["probe_min"] = std::to_string(min_probes);
   meta["probe_update_every"] = std::to_string(update_every);
+  if (shift_cost != 0) meta["probe_shift_cost"] = exact_text(shift_cost);
+  if (max_shift < kNoShiftLimit) meta["probe_max_shift"] = exact_text(max_shift);
 }
 
 std::optional<OperatingPointParams> OperatingPointParams::from_metadata(const std::map<std::string, std::string>& meta) {
@@ -37,6 +48,8 @@ std::optional<OperatingPointParams> OperatingPointParams::from_metadata(const st
   p.horizon_us = static_cast<std::int64_t>(parse_positive(meta, "probe_horizon_us"));
   p.min_probes = static_cast<std::uint32_t>(std::min<std::uint64_t>(parse_positive(meta, "probe_min"), 1u << 30));
   p.update_every = static_cast<std::uint32_t>(std::min<std::uint64_t>(parse_positive(meta, "probe_update_every"), 1u << 30));
+  p.shift_cost = metadata_real(meta, "probe_shift_cost", 0.0, 0.0, 1.0);
+  p.max_shift = static_cast<float>(metadata_real(meta, "probe_max_shift", kNoShiftLimit, 0.0, kNoShiftLimit));
   return p;
 }
 

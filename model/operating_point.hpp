@@ -16,10 +16,17 @@ struct OperatingPointParams {
   std::int64_t horizon_us = 1'000'000; // the histograms' memory: weights fall by e per horizon
   std::uint32_t min_probes = 256;      // probes before the cut adapts
   std::uint32_t update_every = 256;    // events between two recomputations of the cut
+  // What a move away from the model's own threshold must pay, in the balanced-accuracy gain's
+  // units (shares of all events) per unit of logit, and how far it may go at most. The gain
+  // scales with the share of signal, so on a stream that is nearly all noise, where the measured
+  // gain is flat and its maximum left to chance, the cut stays near the model's threshold.
+  static constexpr float kNoShiftLimit = 32.f;  // the whole logit range: no bound
+  double shift_cost = 0;
+  float max_shift = kNoShiftLimit;
   bool operator==(const OperatingPointParams&) const = default;
 
   // Model metadata: "operating_point" = "adaptive", "probe_every", "probe_horizon_us",
-  // "probe_min", "probe_update_every".
+  // "probe_min", "probe_update_every", "probe_shift_cost" and "probe_max_shift" (both optional).
   void to_metadata(std::map<std::string, std::string>& meta) const;
   // std::nullopt when the model has a fixed threshold ("operating_point" absent or "fixed");
   // throws std::invalid_argument on bad values.

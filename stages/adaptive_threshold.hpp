@@ -18,6 +18,10 @@
 // stream is cut into chunks, batches, shards or threads. Until `min_probes` probes have been seen
 // the model's own threshold applies.
 //
+// The measured gain is only an estimate (the probes stand for noise imperfectly, and on a stream
+// that is nearly all noise the gain is nearly flat), so a cut may be asked to pay for every logit
+// it moves away from the model's own threshold, and be bounded (OperatingPointParams).
+//
 // Promises: decide() and probe() must be fed in stream order; the same sequence gives the same
 // decisions.
 #pragma once
@@ -49,6 +53,7 @@ class AdaptiveThreshold {
   void update(std::int64_t t);
 
   OperatingPointParams params_;
+  float fixed_logit_;
   float cut_;
   std::array<double, kBins> events_{}, probes_{};
   std::uint64_t probes_seen_ = 0;

@@ -35,6 +35,37 @@ TEST(AdaptiveThreshold, SettlesWhereNoiseAndSignalDensitiesCrossWhateverTheSigna
   }
 }
 
+// The stream of the first test at a signal share of 30 %: the gain, 0.3 x (F_n - F_s), peaks at the
+// crossing (0) at 0.29 and is 0.05 at the model's threshold 3. At 0.01 per logit the move pays
+// for itself; at 0.2 no move does (the gain never grows faster than 0.3 x 0.4 per logit); a bound
+// stops the cut short.
+TEST(AdaptiveThreshold, AShiftCostAndABoundKeepTheCutNearTheModelsThreshold) {
+  const auto settle = [](double shift_cost, float max_shift) {
+    OperatingPointParams params;
+    params.probe_every = 4;
+    params.min_probes = 100;
+    params.shift_cost = shift_cost;
+    params.max_shift = max_shift;
+    AdaptiveThreshold threshold(params, 3.f);
+    std::mt19937_64 rng(7);
+    std::normal_distribution<float> noise(-2.f, 1.f), signal(2.f, 1.f);
+    std::bernoulli_distribution is_signal(0.3);
+    std::int64_t t = 0;
+    for (int i = 0; i < 200'000; ++i) {
+      t += 5;
+      if (i % 4 == 0) threshold.probe(noise(rng), 20.0);
+      threshold.decide(is_signal(rng) ? signal(rng) : noise(rng), t);
+    }
+    return threshold.cut();
+  };
+  EXPECT_NEAR(settle(0.0, OperatingPointParams::kNoShiftLimit), 0.f, 0.5f);
+  EXPECT_NEAR(settle(0.01, OperatingPointParams::kNoShiftLimit), 0.f, 0.5f);
+  EXPECT_EQ(settle(0.2, OperatingPointParams::kNoShiftLimit), 3.f);
+  EXPECT_EQ(settle(0.0, 1.f), 2.f);  // as far as the bound
+  EXPECT_EQ(settle(0.0, 0.f), 3.f);  // no edge within the bound: the model's threshold
+  EXPECT_THROW(AdaptiveThreshold(OperatingPointParams{4, 1, 1, 1, -1.0}, 0.f), std::invalid_argument);
+}
+
 TEST(AdaptiveThreshold, KeepsTheModelsThresholdUntilEnoughProbesCame) {
   OperatingPointParams params;
   params.min_probes = 1000;
@@ -85,7 +116,7 @@ TEST(AdaptiveThreshold, ProbesArePlacedByPositionAloneAndCoverTheSensor) {
 
 TEST(AdaptiveThreshold, ModelFilesCarryTheOperatingPoint) {
   ModelSpec spec;
-  OperatingPointParams params{8, 250'000, 64, 128};
+  OperatingPointParams params{8, 250'000, 64, 128, 0.004, 1.5f};
   spec.operating_point = params;
   const GnnTransformer model = GnnTransformer::random(spec, 3);
   ASSERT_TRUE(model.spec().operating_point);
@@ -95,11 +126,17 @@ TEST(AdaptiveThreshold, ModelFilesCarryTheOperatingPoint) {
   EXPECT_EQ(model.with_operating_point(std::nullopt).with_operating_point(params).spec().operating_point, params);
   auto meta = model.tensors().metadata;
   EXPECT_EQ(meta.at("operating_point"), "adaptive");
-  for (const auto& [key, bad] : std::vector<std::pair<std::string, std::string>>{{"operating_point", "sometimes"}, {"probe_every", "0"}, {"probe_horizon_us", "x"}}) {
+  for (const auto& [key, bad] : std::vector<std::pair<std::string, std::string>>{{"operating_point", "sometimes"}, {"probe_every", "0"}, {"probe_horizon_us", "x"},
+                                                                                           {"probe_shift_cost", "-1"}, {"probe_max_shift", "cheap"}}) {
     auto broken = meta;
     broken[key] = bad;
     EXPECT_THROW(OperatingPointParams::from_metadata(broken), std::invalid_argument) << key << " = " << bad;
   }
+  auto without_shift = meta;  // files written before the shift settings decide as they did
+  without_shift.erase("probe_shift_cost");
+  without_shift.erase("probe_max_shift");
+  EXPECT_EQ(OperatingPointParams::from_metadata(without_shift)->shift_cost, 0.0);
+  EXPECT_EQ(OperatingPointParams::from_metadata(without_shift)->max_shift, OperatingPointParams::kNoShiftLimit);
   meta.erase("probe_min");
   EXPECT_THROW(OperatingPointParams::from_metadata(meta), std::invalid_argument);
   EXPECT_FALSE(OperatingPointParams::from_metadata({{"operating_point", "fixed"}}));
