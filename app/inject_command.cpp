@@ -1,6 +1,7 @@
 // `evdenoise inject IN OUT`: noise of known rate merged into a recording, labelled (recorded
 // events 1, injected ones 0), streaming. With hot pixels, their places go beside OUT in
 // OUT.hot.csv (x,y,rate_hz,polarity), which `evdenoise eval --hot-pixels` reads.
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <spdlog/spdlog.h>
@@ -21,6 +22,7 @@ Runner add_inject_command(CLI::App& app) {
     NoiseSpec noise;
     std::string noise_from, noise_from_geometry;
     double noise_from_keep = 1.0;
+    double time_stretch = 1.0;
     ReaderFlags reader;
   };
   auto a = std::make_shared<Args>();
@@ -42,6 +44,10 @@ Runner add_inject_command(CLI::App& app) {
   cmd->add_option("--noise-from-geometry", a->noise_from_geometry, "the noise recording's sensor size WxH, when its file gives none (libcaer records)");
   cmd->add_option("--noise-from-keep", a->noise_from_keep, "the fraction of the recorded noise's events kept (thinned by the seed)")
       ->check(CLI::Range(1e-6, 1.0))
+      ->capture_default_str();
+  cmd->add_option("--time-stretch", a->time_stretch,
+                  "the recording's time from its first event multiplied by this before the noise goes in: > 1 a slower scene (training augmentation)")
+      ->check(CLI::Range(0.01, 100.0))
       ->capture_default_str();
   cmd->add_option("--seed", a->noise.seed, "random seed: the same seed gives the same output")->capture_default_str();
   a->reader.add_to(*cmd);
@@ -69,8 +75,13 @@ Runner add_inject_command(CLI::App& app) {
     std::int64_t first = 0, last = 0;
     int status = 0;
     try {
+      bool started = false;
+      std::int64_t origin = 0;
       while (reader->read(chunk)) {
         if (chunk.empty()) continue;
+        if (!started) origin = chunk.events.front().t, started = true;
+        if (a->time_stretch != 1.0)
+          for (Event& e : chunk.events) e.t = origin + static_cast<std::int64_t>(std::llround(static_cast<double>(e.t - origin) * a->time_stretch));
         if (injector.counts().recorded == 0) first = chunk.events.front().t;
         last = chunk.events.back().t;
         injector.inject(chunk, merged);

@@ -21,6 +21,7 @@
 # events are sampled per scene, 40 % of the noise from hot pixels (they are a small share of
 # the noise, and what gives them away must still be learned), split 80/20.
 # Usage: datasets/diverse-set.sh [OUT_DIR (default out/datasets)] [NAME (default diverse)] [more `dataset build` options]
+#   STRETCHES="S..." adds the training recordings once more per factor, their time stretched by S.
 #   EXCLUDE="TAG..." in the environment leaves the scenes of those tags out (e.g. "real-gen4 sim-1280x720":
 #   a model that never saw an HD sensor, to validate on one).
 # Writes OUT_DIR/NAME.h5 (not in git); the scenes in OUT_DIR/diverse/ are made once (each is
@@ -30,7 +31,7 @@ cd "$(dirname "$0")/.."
 out=${1:-out/datasets}
 name=${2:-diverse}
 shift $(( $# < 2 ? $# : 2 ))
-cli=build/app/evdenoise
+cli=${EVDENOISE:-build/app/evdenoise}  # another binary, e.g. a copy that a rebuild leaves alone
 data=../shared/data
 noise_only=$data/ros-event-camera-codecs/libcaer_rollover.libcaer-payload.bin
 dir=$out/diverse
@@ -51,15 +52,15 @@ mix_of() {
   }'
 }
 
-# Injects scene $1 (a clean stream) into $2 with the mix of seed $3.
+# Injects scene $1 (a clean stream) into $2 with the mix of seed $3 (and `inject` options $4).
 noisy() {
-  local clean=$1 f=$2 seed=$3 g
+  local clean=$1 f=$2 seed=$3 extra=${4:-} g
   [ -f "$f" ] && return 0
   g=$("$cli" info "$clean" | awk '$1 == "geometry" { print $2 }')
   local mix
   mix=$(mix_of "$seed" $(( ${g%x*} * ${g#*x} )))
   # shellcheck disable=SC2086
-  "$cli" inject "$clean" "$f" $mix --seed "$seed" | head -n 1
+  "$cli" inject "$clean" "$f" $mix $extra --seed "$seed" | head -n 1
 }
 
 mapfile -t scenes < <(datasets/benchmark-set.sh "$out" 2 benchmark --list)
@@ -85,6 +86,18 @@ for rec in emlb-demo-davis346/demo-01.aedat4:davis346 aestream-davis346/davis.ae
     seed=$((seed + 1))
     f="$dir/$(basename "${path%.*}")-mix$k.h5"
     noisy "$data/$path" "$f" "$seed"
+    scenes+=("$f@real-$tag")
+  done
+done
+# STRETCHES="S..." in the environment: each training recording once more per factor, its time
+# stretched by S (> 1 a slower, sparser scene) before a noise mix of its own goes in.
+for stretch in ${STRETCHES:-}; do
+  for rec in emlb-demo-davis346/demo-01.aedat4:davis346 aestream-davis346/davis.aedat4:davis346 prophesee-expelliarmus/evt2_sample.raw:gen3 \
+             prophesee-expelliarmus/evt3_sample.raw:gen4; do
+    path=${rec%%:*} tag=${rec##*:}
+    seed=$((seed + 1))
+    f="$dir/$(basename "${path%.*}")-stretch$stretch.h5"
+    noisy "$data/$path" "$f" "$seed" "--time-stretch $stretch"
     scenes+=("$f@real-$tag")
   done
 done

@@ -298,5 +298,29 @@ TEST(NoiseInjection, CommandOnARealRecordingIsReproducible) {
   EXPECT_NE(test::run_cli("inject " + demo + " " + dir.file("d.h5") + " --shot-rate -1"), 0);
 }
 
+// `--time-stretch 3`: every recorded event is still there, in order, at its time from the first
+// multiplied by 3, and the noise is injected over the stretched span at the rate asked.
+TEST(NoiseInjection, CommandStretchesTheRecordingsTimeBeforeTheNoiseGoesIn) {
+  test::ScratchDir dir;
+  const EventChunk original = recording(2.0);
+  test::write_events(dir.file("in.h5"), original, kDavis);
+  std::string out;
+  ASSERT_EQ(test::run_cli("inject " + dir.file("in.h5") + " " + dir.file("out.h5") + " --shot-rate 1 --time-stretch 3 --seed 2", &out), 0);
+  EXPECT_NE(out.find("over 6.000 s"), std::string::npos) << out;
+  const EventChunk injected = read_all(dir.file("out.h5"));
+  std::vector<Event> real;
+  for (std::size_t i = 0; i < injected.size(); ++i)
+    if (injected.labels[i] == kReal) real.push_back(injected.events[i]);
+  ASSERT_EQ(real.size(), original.size());
+  for (std::size_t i = 0; i < real.size(); ++i) {
+    Event expected = original.events[i];
+    expected.t = original.events.front().t + 3 * (expected.t - original.events.front().t);
+    ASSERT_EQ(real[i], expected) << "event " << i;
+  }
+  const double shot = static_cast<double>(injected.size() - real.size()) / (6.0 * kDavis.width * kDavis.height);
+  EXPECT_NEAR(shot, 1.0, 0.05);
+  EXPECT_NE(test::run_cli("inject " + dir.file("in.h5") + " " + dir.file("bad.h5") + " --time-stretch 0"), 0);
+}
+
 }  // namespace
 }  // namespace evd
