@@ -7,10 +7,11 @@
 #      and one decoder layer), polarity, the stream inputs (noise and event rate, 9x9 support
 #      counts at nine windows, pixel activity) as inputs of the network (about 6 min on one
 #      thread);
-#   3. its decision at a fixed threshold of 0.55 (`evdenoise model operating-point ... fixed`): the
-#      best overall accuracy on the benchmark set's train split among 0.5, 0.55, 0.6 and 0.65; the
-#      adaptive operating point it was trained beside lost to it on the training recordings and
-#      on the 0.15 lux scenes (docs/generalization.md);
+#   3. its decision at an adaptive operating point (`evdenoise model operating-point ... adaptive`):
+#      a probe per 64 events, and a cost of 0.05 per logit for moving the cut from the fixed
+#      threshold of 0.55 (the best overall accuracy on the benchmark set's train split among 0.5,
+#      0.55, 0.6 and 0.65), chosen on networks trained with one sensor left out
+#      (docs/generalization.md, steps 5 and 13);
 #   4. the standard benchmark set (datasets/benchmark-set.sh; the same samples as the diverse
 #      set's first scenes) and the comparison with every classical filter on its test split
 #      (datasets/compare-filters.sh, about 7 min).
@@ -25,6 +26,7 @@ cli=build/app/evdenoise
 if [ ! -f "$out/diverse.h5" ]; then datasets/diverse-set.sh "$out"; fi
 "$cli" train --data "$out/diverse.h5" --quantities 7 --layers 1 --polarity --stream-inputs --adaptive --epochs 40 --batch 256 \
   --lr 0.001 --seed 1 --patience 6 --dropout 0.1 --threads 1 --out "$out/default-trained.safetensors" | tee "$out/default-train.log"
-"$cli" model operating-point "$out/default-trained.safetensors" fixed --threshold 0.55 --out "$out/default.safetensors"
+"$cli" model operating-point "$out/default-trained.safetensors" adaptive --probe-every 64 --shift-cost 0.05 --threshold 0.55 \
+  --out "$out/default.safetensors"
 if [ ! -f "$out/benchmark.h5" ]; then datasets/benchmark-set.sh "$out"; fi
 datasets/compare-filters.sh "$out/default.safetensors" "$out/eval-default" train | tee "$out/eval-default.txt"
