@@ -165,6 +165,7 @@ Runner add_bench_command(CLI::App& app) {
     double seconds = 10;
     std::string histogram = "bench-latency.png";
     std::string pacer = "sleep";
+    bool lock_memory = false;
     ReaderFlags reader;
     DenoiserFlags denoiser;
   };
@@ -185,6 +186,7 @@ Runner add_bench_command(CLI::App& app) {
   cmd->add_option("--pacer", a->pacer, "paced: between slices the source thread spins (a sensor that is never late) or sleeps")
       ->check(CLI::IsMember({"spin", "sleep"}))
       ->capture_default_str();
+  cmd->add_flag("--lock-memory", a->lock_memory, "paced: keep the program's memory in RAM (mlockall), as `filter --lock-memory` does");
   a->reader.add_to(*cmd);
   a->denoiser.add_to(*cmd);
   return [a]() {
@@ -271,12 +273,14 @@ Runner add_bench_command(CLI::App& app) {
       if (capacity > 0) std::printf("capacity (unpaced, batch, %d threads, median of %d): %.2f Mev/s\n", flags.threads, a->repeat, capacity / 1e6);
       const std::string threads_said =
           std::to_string(flags.threads) + (tbb_threads > flags.threads ? " threads beside the source's" : " threads, the source's included");
-      std::printf("paced: overload %s, %s\n", policy.c_str(), threads_said.c_str());
+      const std::string memory = a->lock_memory ? lock_memory_in_ram() : "not locked";
+      std::printf("paced: overload %s, %s, memory %s\n", policy.c_str(), threads_said.c_str(), memory.c_str());
       std::printf("\n| load | rate (Mev/s) | achieved | latency p50 (ms) | p99 (ms) | p99.9 (ms) | max (ms) | shed | dropped | slices pushed >5 ms late | latest push (ms) | RSS after 1 min, min-max (MiB) |\n");
       std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
       std::vector<PacedResult> runs;
       nlohmann::json out = {{"input", a->in}, {"capacity_events_per_s", capacity}, {"overload", policy},
-                            {"max_latency_ms", flags.max_latency_ms}, {"threads", flags.threads}, {"paced", nlohmann::json::array()}};
+                            {"max_latency_ms", flags.max_latency_ms}, {"threads", flags.threads}, {"memory", memory},
+                            {"paced", nlohmann::json::array()}};
       for (std::size_t k = 0; k < rates.size() && !stop_requested(); ++k) {
         const auto made = flags.make(geometry, model);
         PacedResult r = paced_run(*made, recording, period, rates[k], a->seconds, a->pacer == "spin");

@@ -77,6 +77,7 @@ Runner add_filter_command(CLI::App& app) {
   a->live.add_to(*cmd);
   return [a]() {
     install_stop_handlers();
+    const std::string memory = a->live.lock_memory ? lock_memory_in_ram() : "";
     ReaderOptions ro = a->reader.options();
     ro.stop = &stop_requested();
     auto reader = open_reader(a->in, ro);
@@ -154,6 +155,7 @@ Runner add_filter_command(CLI::App& app) {
                 static_cast<unsigned long long>(c.removed - c.invalid), static_cast<unsigned long long>(invalid),
                 static_cast<unsigned long long>(reader->stats().out_of_geometry), static_cast<unsigned long long>(c.invalid));
     std::fprintf(report, "decided by  %s\n", a->denoiser.describe(reader->geometry(), model).c_str());
+    if (!memory.empty()) std::fprintf(report, "memory      %s\n", memory.c_str());
     if (overload_policy)
       std::fprintf(report, "overload    %s at %.1f ms: %llu shed (decided by %s), %llu dropped\n",
                    denoiser->config().overload == Overload::shed ? "shed" : "drop", a->denoiser.max_latency_ms,

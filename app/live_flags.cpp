@@ -1,6 +1,10 @@
 #include "app/live_flags.hpp"
 
+#include <sys/mman.h>
+
+#include <cerrno>
 #include <csignal>
+#include <cstring>
 
 namespace evd::app {
 namespace {
@@ -26,11 +30,22 @@ void install_stop_handlers() {
   sigaction(SIGTERM, &action, nullptr);
 }
 
+std::string lock_memory_in_ram() {
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+  return "not locked (a sanitizer build)";
+#else
+  if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0) return std::string("not locked: ") + std::strerror(errno);
+  return "locked";
+#endif
+}
+
 void LiveFlags::add_to(CLI::App& c) {
   c.add_option("--realtime", realtime,
                "replay a file at its recorded rate, or SPEED times it (e.g. --realtime 2); without a value: 1")
       ->expected(0, 1)
       ->default_str("1");
+  c.add_flag("--lock-memory", lock_memory,
+             "keep the program's memory in RAM (mlockall), so that no page fault delays a live stream (needs RLIMIT_MEMLOCK or root)");
   c.add_option("--wait-clients", wait_clients,
                "tcp-listen:// output: wait for N clients before starting (default 1 for a file source, 0 for a live one)")
       ->check(CLI::NonNegativeNumber);

@@ -1,11 +1,13 @@
 // What the commands that move a stream (convert, filter) share for live use: pacing a file at its
-// recorded rate, the network server's options, and stopping cleanly on SIGINT or SIGTERM.
+// recorded rate, the network server's options, stopping cleanly on SIGINT or SIGTERM, and keeping
+// the program's memory in RAM.
 #pragma once
 
 #include <CLI/CLI.hpp>
 #include <atomic>
 #include <chrono>
 #include <span>
+#include <string>
 #include <thread>
 
 #include <evdenoise/event.hpp>
@@ -18,8 +20,15 @@ namespace evd::app {
 const std::atomic<bool>& stop_requested();
 void install_stop_handlers();
 
+// Locks every page of the program, now and later, in RAM (mlockall), so that the kernel's reclaim
+// (swap, or a DAMON pageout scheme) never makes a live stream wait on a page fault. Returns what
+// happened, for the summary: "locked", or why not (the system's refusal, e.g. RLIMIT_MEMLOCK; a
+// sanitizer build, whose shadow memory is terabytes of reservations). Never fails the program.
+std::string lock_memory_in_ram();
+
 struct LiveFlags {
   double realtime = 0;  // 0: as fast as possible; 1: the recorded rate; 2: twice it
+  bool lock_memory = false;
   int wait_clients = -1;  // -1: 1 for a file source, 0 for a live one
   double client_buffer_mb = 64;
 

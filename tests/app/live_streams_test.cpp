@@ -68,6 +68,24 @@ TEST(LiveStreams, AFilterBetweenTwoPipesDecidesAsTheFileRunDoes) {
   }
 }
 
+// --lock-memory changes no decision and says what it did: locked, or why not (a sanitizer build,
+// or a system that refuses), and the run goes on either way.
+TEST(LiveStreams, LockingTheMemoryChangesNoDecisionAndSaysWhatItDid) {
+  ScratchDir dir;
+  const std::string recording = recordings(dir).front();
+  const std::string file_decisions = decisions_of_file_run(dir, recording);
+  std::string summary;
+  ASSERT_EQ(run_cli("filter " + recording + " " + dir.file("locked.txt") + " --lock-memory --decisions " + dir.file("locked.decisions"), &summary), 0);
+  expect_same_text(read_bytes(dir.file("locked.decisions")), file_decisions);
+  const std::size_t at = summary.find("memory      ");
+  ASSERT_NE(at, std::string::npos) << summary;
+  const std::string said = summary.substr(at + 12, summary.find('\n', at) - at - 12);
+  EXPECT_TRUE(said == "locked" || said.rfind("not locked", 0) == 0) << said;
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+  EXPECT_EQ(said, "not locked (a sanitizer build)");
+#endif
+}
+
 // Every format that streams goes through a pipe both ways and reads back as the file it came from.
 TEST(LiveStreams, EveryStreamableFormatGoesThroughAPipe) {
   ScratchDir dir;
