@@ -75,14 +75,11 @@ Runner add_inject_command(CLI::App& app) {
     std::int64_t first = 0, last = 0;
     int status = 0;
     try {
-      bool started = false;
-      std::int64_t origin = 0;
       while (reader->read(chunk)) {
         if (chunk.empty()) continue;
-        if (!started) origin = chunk.events.front().t, started = true;
-        if (a->time_stretch != 1.0)
-          for (Event& e : chunk.events) e.t = origin + static_cast<std::int64_t>(std::llround(static_cast<double>(e.t - origin) * a->time_stretch));
         if (injector.counts().recorded == 0) first = chunk.events.front().t;
+        if (a->time_stretch != 1.0)  // about the first event, which stays where it was
+          for (Event& e : chunk.events) e.t = first + static_cast<std::int64_t>(std::llround(static_cast<double>(e.t - first) * a->time_stretch));
         last = chunk.events.back().t;
         injector.inject(chunk, merged);
         writer->write(merged);
