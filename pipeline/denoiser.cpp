@@ -72,6 +72,7 @@ struct Denoiser::Impl {
   std::optional<OperatingPointParams> operating_point;
   std::unique_ptr<AdaptiveThreshold> adaptive;
   std::uint64_t valid_seen = 0;
+  std::uint32_t events_to_next_probe = 0;
   std::int64_t last_probe_t = 0;
   bool probed = false;
 
@@ -230,17 +231,22 @@ struct Denoiser::Impl {
   // The chunk's decisions at the stream's operating point, its probes counted where they fall;
   // inference left the events' and probes' logits in their scores.
   void decide_adaptively(WorkChunk& c) {
-    std::size_t j = 0;
-    for (std::size_t i = 0; i < c.events.size(); ++i) {
-      for (; j < c.probes.size() && c.probes[j].before <= i; ++j) adaptive->probe(c.probe_scores[j], c.probes[j].weight_us);
-      Decision& d = c.decisions[i];
-      if (!d.valid) continue;
-      const float z = d.score, cut = adaptive->cut();
-      d.keep = adaptive->decide(z, c.events[i].t);
-      // The score whose 0.5 is the decision: p(real) against this stream's operating point.
-      d.score = 1.f / (1.f + std::exp(cut - std::clamp(z, -AdaptiveThreshold::kLogitRange, AdaptiveThreshold::kLogitRange)));
+    const std::size_t n = c.events.size();
+    std::size_t from = 0;
+    for (std::size_t j = 0; j <= c.probes.size(); ++j) {
+      // The events before probe j, then probe j.
+      const std::size_t to = j < c.probes.size() ? std::min<std::size_t>(c.probes[j].before, n) : n;
+      for (std::size_t i = from; i < to; ++i) {
+        Decision& d = c.decisions[i];
+        if (!d.valid) continue;
+        const float z = d.score, cut = adaptive->cut();
+        d.keep = adaptive->decide(z, [&c, i] { return c.events[i].t; });
+        // The score whose 0.5 is the decision: p(real) against this stream's operating point.
+        d.score = 1.f / (1.f + std::exp(cut - std::clamp(z, -AdaptiveThreshold::kLogitRange, AdaptiveThreshold::kLogitRange)));
+      }
+      if (j < c.probes.size()) adaptive->probe(c.probe_scores[j], c.probes[j].weight_us);
+      from = to;
     }
-    for (; j < c.probes.size(); ++j) adaptive->probe(c.probe_scores[j], c.probes[j].weight_us);
   }
 
   void finish(const WorkChunkPtr& c) {
@@ -353,10 +359,15 @@ struct Denoiser::Impl {
   void place_probes(WorkChunk& c) {
     for (std::size_t i = 0; i < c.events.size(); ++i) {
       if (!c.decisions[i].valid) continue;
+      const std::uint64_t position = valid_seen++;
+      if (events_to_next_probe > 0) {  // a countdown, not position % probe_every: a division per event showed in profiles
+        --events_to_next_probe;
+        continue;
+      }
+      events_to_next_probe = operating_point->probe_every - 1;
       const std::int64_t t = c.events[i].t;
-      if (valid_seen++ % operating_point->probe_every != 0) continue;
       const float weight = probed ? static_cast<float>(t - last_probe_t) : 0.f;
-      c.probes.push_back({probe_at(valid_seen - 1, t, config.geometry), static_cast<std::uint32_t>(i), weight});
+      c.probes.push_back({probe_at(position, t, config.geometry), static_cast<std::uint32_t>(i), weight});
       last_probe_t = t;
       probed = true;
     }

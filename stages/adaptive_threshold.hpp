@@ -26,7 +26,9 @@
 // decisions.
 #pragma once
 
+#include <algorithm>
 #include <array>
+#include <concepts>
 #include <cstdint>
 
 #include "model/operating_point.hpp"
@@ -43,19 +45,40 @@ class AdaptiveThreshold {
   AdaptiveThreshold(const OperatingPointParams& params, float fixed_logit);
 
   // The next event of the stream, with the model's logit: whether it is kept; then it counts.
-  bool decide(float logit, std::int64_t t);
+  bool decide(float logit, std::int64_t t) {
+    return decide(logit, [t] { return t; });
+  }
+  // The same, with `time()` giving the event's time: called only when the cut is recomputed, so
+  // that a caller reads the events' times (memory another thread wrote) once per update_every.
+  template <std::invocable Time>
+  bool decide(float logit, Time&& time) {  // inline: it runs once per event, in order
+    if (!started_) {
+      last_update_t_ = time();
+      started_ = true;
+    }
+    const bool keep = logit >= cut_;
+    events_[static_cast<std::size_t>(bin_of(logit))] += 1.0;
+    if (++since_update_ >= params_.update_every) update(time());
+    return keep;
+  }
   // The next probe, standing for `weight_us` of stream time.
   void probe(float logit, double weight_us);
   float cut() const { return cut_; }  // the current threshold, as a logit
 
  private:
-  static int bin_of(float logit);
+  static int bin_of(float logit) {
+    const float x = (std::clamp(logit, -kLogitRange, kLogitRange) + kLogitRange) * (kBins / (2 * kLogitRange));
+    return std::min(kBins - 1, static_cast<int>(x));
+  }
+  static float edge(int bin);  // the lower edge of a bin, as a logit
   void update(std::int64_t t);
 
   OperatingPointParams params_;
   float fixed_logit_;
   float cut_;
   std::array<double, kBins> events_{}, probes_{};
+  std::array<double, kBins + 1> shift_cost_{};  // per edge: what a cut there pays
+  int first_allowed_ = 0, last_allowed_ = -1;   // the edges a cut may take (none when last < first)
   std::uint64_t probes_seen_ = 0;
   std::uint32_t since_update_ = 0;
   std::int64_t last_update_t_ = 0;

@@ -62,6 +62,15 @@ void NeighbourhoodIndex::insert(const Event& e) {
     }
 }
 
+void NeighbourhoodIndex::prefetch_query(const Event& e) const {
+  if (ring_ == 0 || column_[static_cast<std::size_t>(e.x)] < 0) return;
+  const std::size_t pixel = slot_of(e.x, e.y);
+  const Entry* ring = &rings_[pixel * static_cast<std::size_t>(ring_)];
+  __builtin_prefetch(&head_[pixel]);
+  __builtin_prefetch(ring);
+  __builtin_prefetch(ring + ring_ - 1);
+}
+
 void NeighbourhoodIndex::query(const Event& e, std::vector<Neighbour>& out) const {
   out.clear();
   if (column_[static_cast<std::size_t>(e.x)] < 0) throw std::invalid_argument("index query at column " + std::to_string(e.x) + ", which this index does not answer");

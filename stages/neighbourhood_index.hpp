@@ -37,6 +37,9 @@ class NeighbourhoodIndex {
   void insert(const Event& e);
   // Appends to `out` (cleared first) the latest N_max - 1 neighbours of `e`, latest first.
   void query(const Event& e, std::vector<Neighbour>& out) const;
+  // Asks the cache for what query(e) reads (no effect on any answer): a probe's pixel is random,
+  // and its ring misses unless asked for some events before it.
+  void prefetch_query(const Event& e) const;
 
  private:
   // Times are offsets from time_'s base (stages/time_base.hpp): 8-byte entries halve the memory

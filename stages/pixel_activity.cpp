@@ -55,21 +55,21 @@ __attribute__((always_inline)) inline void PixelActivity::values(std::size_t at,
   around = static_cast<float>(std::max(std::max(a, b), std::max(c, d))) * scale;
 }
 
+__attribute__((always_inline)) inline void PixelActivity::prefetch_cells(const Event& e) const {
+  if (!geometry_.contains(e.x, e.y)) return;
+  const Cell* row = &cells_[cell_of(e.x, e.y) - 1];
+  __builtin_prefetch(row - stride_);
+  __builtin_prefetch(row);
+  __builtin_prefetch(row + stride_);
+}
+
 void PixelActivity::measure(std::span<const Event> events, std::span<float> own, std::span<float> around) {
   if (own.size() < events.size() || around.size() < events.size()) throw std::invalid_argument("pixel activity: the outputs are shorter than the events");
   for (std::size_t i = 0; i < events.size(); ++i) {
     const Event& e = events[i];
     // The cells of an event a few ahead asked for now: a random pixel's three rows miss the cache,
     // and one event's reads do not depend on the one before.
-    if (i + kPrefetchAhead < events.size()) {
-      const Event& next = events[i + kPrefetchAhead];
-      if (geometry_.contains(next.x, next.y)) {
-        const Cell* row = &cells_[cell_of(next.x, next.y) - 1];
-        __builtin_prefetch(row - stride_);
-        __builtin_prefetch(row);
-        __builtin_prefetch(row + stride_);
-      }
-    }
+    if (i + kPrefetchAhead < events.size()) prefetch_cells(events[i + kPrefetchAhead]);
     if (!geometry_.contains(e.x, e.y)) {
       own[i] = around[i] = 0.f;
       continue;
@@ -86,6 +86,8 @@ void PixelActivity::measure(std::span<const Event> events, std::span<float> own,
     if (c.current != 0xffff) ++c.current;
   }
 }
+
+void PixelActivity::prefetch(const Event& e) const { prefetch_cells(e); }
 
 void PixelActivity::measure_probe(const Event& e, float& own, float& around) const {
   if (!started_ || !geometry_.contains(e.x, e.y)) {

@@ -36,6 +36,9 @@ class PixelActivity {
   void measure(std::span<const Event> events, std::span<float> own, std::span<float> around);
   // The values an event `e` would get now, without counting it.
   void measure_probe(const Event& e, float& own, float& around) const;
+  // Asks the cache for the cells that measuring `e` reads (no effect on any value): a probe's
+  // pixel is random, so its reads miss unless asked for some events before it.
+  void prefetch(const Event& e) const;
 
  private:
   // 8 bytes a pixel, so that a 3x3 block spans three cache lines. Bins are counted from two
@@ -46,6 +49,7 @@ class PixelActivity {
     std::uint16_t current = 0, previous = 0;
   };
   static std::uint32_t count_at(const Cell& c, std::uint32_t bin);  // events in bins `bin` - 1 and `bin`
+  void prefetch_cells(const Event& e) const;
   void values(std::size_t at, std::uint32_t bin, float scale, float& own, float& around) const;
   float scale_at(std::int64_t t, std::uint32_t bin) const;  // at time t, in relative bin `bin`; 1 for raw counts
   std::uint32_t bin_at(std::int64_t t);  // relative to the first event's bin, which it sets

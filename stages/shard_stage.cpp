@@ -57,9 +57,15 @@ ShardBatchesPtr ShardStage::process(const WorkChunkPtr& chunk) {
     return batch->graphs;
   };
   // A probe is queried where it falls in the stream: after the events before it, never inserted.
+  // Its ring is asked of the cache when the probe before it is done (its pixel is random).
   std::size_t next_probe = 0;
+  const auto prefetch_probe = [&](std::size_t j) {
+    if (j < probes.size() && layout_.owner(probes[j].at.x) == shard_) index_.prefetch_query(probes[j].at);
+  };
+  prefetch_probe(0);
   const auto probes_before = [&](std::size_t limit) {
     for (; next_probe < probes.size() && probes[next_probe].before <= limit; ++next_probe) {
+      prefetch_probe(next_probe + 1);
       const auto& p = probes[next_probe];
       if (layout_.owner(p.at.x) != shard_) continue;
       GraphBatch& g = next_slot();

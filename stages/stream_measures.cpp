@@ -39,6 +39,11 @@ void StreamMeter::measure(std::span<const Event> events, std::span<const Probe> 
   for (std::size_t j = 0; j <= m; ++j) {
     const std::size_t to = j < m ? probes[j].before : n;
     const auto part = events.subspan(from, to - from);
+    // The probe's random pixel is asked of the cache while the events before it are measured.
+    if (j < m) {
+      if (counts_) counts_->prefetch(probes[j].at);
+      if (activity_) activity_->prefetch(probes[j].at);
+    }
     if (counts_) counts_->count(part, std::span<std::uint8_t>(out.support_counts).subspan(from * windows, part.size() * windows));
     if (activity_)
       activity_->measure(part, std::span<float>(out.activity_own).subspan(from, part.size()), std::span<float>(out.activity_around).subspan(from, part.size()));

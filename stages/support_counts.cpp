@@ -102,6 +102,17 @@ void SupportCounter::count(std::span<const Event> events, std::span<std::uint8_t
 }
 
 
+void SupportCounter::prefetch(const Event& e) const {
+  if (!geometry_.contains(e.x, e.y)) return;
+  const std::int32_t* centre = last_[e.p & 1].data() + static_cast<std::size_t>(e.y + radius_) * stride_ + static_cast<std::size_t>(e.x + radius_);
+  // Each row of the square spans at most two cache lines: its first and last pixels name both.
+  for (int dy = -radius_; dy <= radius_; ++dy) {
+    const std::int32_t* row = centre + dy * static_cast<std::ptrdiff_t>(stride_);
+    __builtin_prefetch(row - radius_);
+    __builtin_prefetch(row + radius_);
+  }
+}
+
 void SupportCounter::count_probe(const Event& e, std::span<std::uint8_t> out) const {
   const std::size_t D = window_count_;
   if (out.size() < D) throw std::invalid_argument("support counts: the output is shorter than the windows");

@@ -27,6 +27,8 @@ class SupportCounter {
   void count(std::span<const Event> events, std::span<std::uint8_t> counts);
   // The counts an event `e` would get now, without recording it (a probe; out: windows() values).
   void count_probe(const Event& e, std::span<std::uint8_t> out) const;
+  // Asks the cache for the square that counting `e` reads (no effect on any count).
+  void prefetch(const Event& e) const;
   std::size_t windows() const { return window_count_; }
 
  private:

@@ -97,6 +97,31 @@ TEST(AdaptiveThreshold, ProbesWeighTheStreamTimeTheyStandFor) {
   EXPECT_LE(threshold.cut(), 1.f);
 }
 
+// The pipeline's deliver node reads an event's time (memory another thread wrote) only when the cut
+// is recomputed; both forms of decide() give the same decisions.
+TEST(AdaptiveThreshold, AsksForTheTimeOnlyWhenTheCutIsRecomputed) {
+  OperatingPointParams params;
+  params.min_probes = 10;
+  params.update_every = 256;
+  AdaptiveThreshold lazy(params, 0.f), eager(params, 0.f);
+  std::mt19937_64 rng(3);
+  std::normal_distribution<float> logit(0.f, 3.f);
+  int asked = 0;
+  for (int i = 0; i < 1000; ++i) {
+    if (i % 8 == 0) {
+      const float z = logit(rng) - 2.f;
+      lazy.probe(z, 40.0);
+      eager.probe(z, 40.0);
+    }
+    const float z = logit(rng);
+    const std::int64_t t = 5 * i;
+    ASSERT_EQ(lazy.decide(z, [&] { ++asked; return t; }), eager.decide(z, t)) << "event " << i;
+    ASSERT_EQ(lazy.cut(), eager.cut());
+  }
+  EXPECT_EQ(asked, 1 + 1000 / 256);  // the first event, then every 256th
+  EXPECT_NE(lazy.cut(), 0.f);
+}
+
 TEST(AdaptiveThreshold, ProbesArePlacedByPositionAloneAndCoverTheSensor) {
   const Geometry g{40, 30};
   std::set<int> pixels;
