@@ -27,13 +27,19 @@ inline std::uint32_t PixelActivity::count_at(const Cell& c, std::uint32_t bin) {
 }
 
 std::uint32_t PixelActivity::bin_at(std::int64_t t) {
+  // Events come in time order, so nearly all fall in the bin of the one before: a compare
+  // instead of a 64-bit division per event.
+  if (started_ && t >= bin_from_ && t < bin_to_) return bin_;
   const std::int64_t b = bin_of(t, bin_us_);
   if (!started_) {
     first_bin_ = b - 2;
     first_t_ = t;
     started_ = true;
   }
-  return static_cast<std::uint32_t>(b - first_bin_);
+  bin_from_ = b * bin_us_;
+  bin_to_ = bin_from_ + bin_us_;
+  bin_ = static_cast<std::uint32_t>(b - first_bin_);
+  return bin_;
 }
 
 float PixelActivity::scale_at(std::int64_t t, std::uint32_t bin) const {
@@ -94,7 +100,7 @@ void PixelActivity::measure_probe(const Event& e, float& own, float& around) con
     own = around = 0.f;
     return;
   }
-  const auto bin = static_cast<std::uint32_t>(bin_of(e.t, bin_us_) - first_bin_);
+  const auto bin = e.t >= bin_from_ && e.t < bin_to_ ? bin_ : static_cast<std::uint32_t>(bin_of(e.t, bin_us_) - first_bin_);
   values(cell_of(e.x, e.y), bin, scale_at(e.t, bin), own, around);
 }
 

@@ -58,6 +58,8 @@ class PixelActivity {
   Geometry geometry_;
   std::int64_t bin_us_, floor_us_;
   std::int64_t first_bin_ = 0, first_t_ = 0;
+  std::int64_t bin_from_ = 0, bin_to_ = 0;  // the times of the last event's bin, [from, to)
+  std::uint32_t bin_ = 0;                   // and its number, relative to first_bin_
   bool started_ = false;
   std::size_t stride_;
   std::vector<Cell> cells_;  // padded by one pixel of never-firing cells on every side
