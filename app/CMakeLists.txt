@@ -15,7 +15,7 @@ target_link_libraries(evdenoise_cli PRIVATE evdenoise_app_common evdenoise_stage
 install(FILES ${PROJECT_SOURCE_DIR}/data/models/default.safetensors ${PROJECT_SOURCE_DIR}/data/models/README.md DESTINATION share/evdenoise/models)
 
 add_executable(evdenoise_lab_cli lab_main.cpp command_homes.cpp sample_report.cpp render_command.cpp simulate_command.cpp
-  label_command.cpp dataset_command.cpp eval_command.cpp eval_report.cpp model_command.cpp bench_command.cpp)
+  label_command.cpp dataset_command.cpp eval_command.cpp eval_report.cpp model_command.cpp bench_command.cpp cpu_watch.cpp)
 set_target_properties(evdenoise_lab_cli PROPERTIES OUTPUT_NAME evdenoise-lab)
 target_link_libraries(evdenoise_lab_cli PRIVATE evdenoise_app_common evdenoise::lab nlohmann_json::nlohmann_json)
 # The front program runs the others: building it builds them.

@@ -20,6 +20,7 @@
 #include <thread>
 
 #include "app/commands.hpp"
+#include "app/cpu_watch.hpp"
 #include "app/denoiser_flags.hpp"
 #include "app/live_flags.hpp"
 #include "io/chart.hpp"
@@ -66,7 +67,27 @@ struct PacedResult {
   LatencyHistogram latency;
   std::vector<long> rss_kib;               // once a second
   std::vector<std::uint64_t> shed_so_far;  // shed and dropped, once a second
+  // Times a CPU was taken from the whole program (app/cpu_watch.hpp), and how many were watched.
+  std::vector<CpuWatch::Gap> cpu_gaps;
+  std::size_t cpus_watched = 0;
 };
+
+constexpr double kCpuGapMs = 20;
+
+// The seconds of a run in which something was shed or dropped, and how many of them had a CPU
+// gap (the machine's stall) overlapping that second or the one before it (a chunk is shed when
+// its budget has run out, up to a budget after the stall began).
+std::pair<std::size_t, std::size_t> shedding_seconds_with_cpu_gaps(const PacedResult& r) {
+  std::size_t shedding = 0, with_gap = 0;
+  for (std::size_t k = 0; k < r.shed_so_far.size(); ++k) {
+    const std::uint64_t before = r.shed_so_far[k], after = k + 1 < r.shed_so_far.size() ? r.shed_so_far[k + 1] : r.shed + r.dropped;
+    if (after <= before) continue;
+    ++shedding;
+    const double from = static_cast<double>(k) - 1, to = static_cast<double>(k) + 1;
+    with_gap += std::any_of(r.cpu_gaps.begin(), r.cpu_gaps.end(), [&](const CpuWatch::Gap& g) { return g.end_s >= from && g.end_s - g.ms / 1e3 <= to; });
+  }
+  return {shedding, with_gap};
+}
 
 // Events arrive at `rate` per second: the recording looped (its own times, shifted a period per
 // loop), a slice (about a millisecond's worth) pushed as soon as its first event is due, with that due time as
@@ -81,6 +102,7 @@ PacedResult paced_run(Denoiser& denoiser, const EventChunk& recording, std::int6
   std::vector<Event> slice;
   std::vector<Decision> drain;
   std::uint64_t pushed = 0;
+  CpuWatch watch(kCpuGapMs);
   const auto start = clock::now();
   auto next_sample = start;
   for (;;) {
@@ -118,6 +140,8 @@ PacedResult paced_run(Denoiser& denoiser, const EventChunk& recording, std::int6
   }
   denoiser.flush();
   const double took = std::chrono::duration<double>(clock::now() - start).count();
+  r.cpu_gaps = watch.stop();
+  r.cpus_watched = watch.cpus().size();
   denoiser.pull(drain);
   r.events = pushed;
   r.achieved_rate = static_cast<double>(pushed) / took;
@@ -275,8 +299,9 @@ Runner add_bench_command(CLI::App& app) {
           std::to_string(flags.threads) + (tbb_threads > flags.threads ? " threads beside the source's" : " threads, the source's included");
       const std::string memory = a->lock_memory ? lock_memory_in_ram() : "not locked";
       std::printf("paced: overload %s, %s, memory %s\n", policy.c_str(), threads_said.c_str(), memory.c_str());
-      std::printf("\n| load | rate (Mev/s) | achieved | latency p50 (ms) | p99 (ms) | p99.9 (ms) | max (ms) | shed | dropped | slices pushed >5 ms late | latest push (ms) | RSS after 1 min, min-max (MiB) |\n");
-      std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+      std::printf("\n| load | rate (Mev/s) | achieved | latency p50 (ms) | p99 (ms) | p99.9 (ms) | max (ms) | shed | dropped | slices pushed >5 ms late | latest push (ms) | RSS after 1 min, min-max (MiB) | CPU gaps > %.0f ms: count, largest (ms) | seconds shedding: all, with a CPU gap |\n", kCpuGapMs);
+      std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+      std::fflush(stdout);  // a watcher of the output knows the paced runs have begun
       std::vector<PacedResult> runs;
       nlohmann::json out = {{"input", a->in}, {"capacity_events_per_s", capacity}, {"overload", policy},
                             {"max_latency_ms", flags.max_latency_ms}, {"threads", flags.threads}, {"memory", memory},
@@ -291,15 +316,23 @@ Runner add_bench_command(CLI::App& app) {
                                                          : std::pair{r.rss_kib.end(), r.rss_kib.end()};
         const double lo_mib = lo == r.rss_kib.end() ? 0 : static_cast<double>(*lo) / 1024, hi_mib = hi == r.rss_kib.end() ? 0 : static_cast<double>(*hi) / 1024;
         const auto ms = [&](double q) { return r.latency.quantile_ns(q) / 1e6; };
-        std::printf("| %s | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %llu | %llu | %llu | %.1f | %.0f-%.0f |\n", r.label.c_str(), rates[k] / 1e6,
-                    r.achieved_rate / 1e6, ms(0.5), ms(0.99), ms(0.999), static_cast<double>(r.latency.max_ns()) / 1e6,
+        double largest_gap_ms = 0;
+        for (const auto& g : r.cpu_gaps) largest_gap_ms = std::max(largest_gap_ms, g.ms);
+        const auto [shedding, shedding_with_gap] = shedding_seconds_with_cpu_gaps(r);
+        std::printf("| %s | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %llu | %llu | %llu | %.1f | %.0f-%.0f | %zu, %.1f (%zu CPUs watched) | %zu, %zu |\n",
+                    r.label.c_str(), rates[k] / 1e6, r.achieved_rate / 1e6, ms(0.5), ms(0.99), ms(0.999), static_cast<double>(r.latency.max_ns()) / 1e6,
                     static_cast<unsigned long long>(r.shed), static_cast<unsigned long long>(r.dropped),
-                    static_cast<unsigned long long>(r.late_slices), r.max_late_ms, lo_mib, hi_mib);
+                    static_cast<unsigned long long>(r.late_slices), r.max_late_ms, lo_mib, hi_mib, r.cpu_gaps.size(), largest_gap_ms, r.cpus_watched,
+                    shedding, shedding_with_gap);
+        nlohmann::json gaps = nlohmann::json::array();
+        for (const auto& g : r.cpu_gaps) gaps.push_back({{"cpu", g.cpu}, {"end_s", g.end_s}, {"ms", g.ms}});
         std::fflush(stdout);
         out["paced"].push_back({{"label", r.label}, {"rate", rates[k]}, {"achieved_rate", r.achieved_rate}, {"events", r.events},
                                 {"latency_p50_ms", ms(0.5)}, {"latency_p99_ms", ms(0.99)}, {"latency_p999_ms", ms(0.999)},
                                 {"latency_max_ms", static_cast<double>(r.latency.max_ns()) / 1e6}, {"shed", r.shed}, {"dropped", r.dropped},
-                                {"late_slices", r.late_slices}, {"latest_push_ms", r.max_late_ms}, {"rss_kib_per_second", r.rss_kib}, {"shed_and_dropped_by_second", r.shed_so_far}});
+                                {"late_slices", r.late_slices}, {"latest_push_ms", r.max_late_ms}, {"rss_kib_per_second", r.rss_kib}, {"shed_and_dropped_by_second", r.shed_so_far},
+                                {"cpus_watched", r.cpus_watched}, {"cpu_gaps", gaps}, {"seconds_shedding", shedding},
+                                {"seconds_shedding_with_cpu_gap", shedding_with_gap}});
         runs.push_back(std::move(r));
       }
       const std::string decider = flags.filter.empty() ? "model " + std::filesystem::path(flags.model_path()).filename().string()

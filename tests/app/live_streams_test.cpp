@@ -3,6 +3,8 @@
 // compares the decisions with those of the same recording filtered file to file.
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -84,6 +86,29 @@ TEST(LiveStreams, LockingTheMemoryChangesNoDecisionAndSaysWhatItDid) {
 #if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
   EXPECT_EQ(said, "not locked (a sanitizer build)");
 #endif
+}
+
+// A paced bench run watches every CPU for the times the whole program was not run, so that its
+// shedding can be told from the machine's stalls: stopped for 300 ms by another process (SIGSTOP,
+// then SIGCONT), the run shows that gap on every CPU it watched.
+TEST(LiveStreams, BenchSeesTheTimesTheProgramWasNotRun) {
+  ScratchDir dir;
+  const std::string recording = recordings(dir).front();
+  const std::string json = dir.file("bench.json"), said = dir.file("bench.txt");
+  const std::string bench = kCli + " bench '" + recording + "' --rate 100000 --seconds 4 --overload shed --json " + json +
+                            " --histogram " + dir.file("latency.png") + " >" + said + " 2>/dev/null";
+  // Stopped once the paced run has begun (its table's header is out), for 300 ms.
+  ASSERT_EQ(run_command(bench + " & pid=$!; while ! grep -q '^| load' " + said + " 2>/dev/null; do sleep 0.02; done; sleep 0.5; kill -STOP $pid; sleep 0.3; kill -CONT $pid; wait $pid"), 0)
+      << read_bytes(said);
+  const auto out = nlohmann::json::parse(read_bytes(json));
+  const auto& run = out.at("paced").at(0);
+  ASSERT_GE(run.at("cpus_watched").get<int>(), 1);
+  std::set<int> stopped_on;
+  for (const auto& gap : run.at("cpu_gaps"))
+    if (gap.at("ms").get<double>() >= 200) stopped_on.insert(gap.at("cpu").get<int>());
+  EXPECT_EQ(stopped_on.size(), run.at("cpus_watched").get<std::size_t>()) << run.at("cpu_gaps").dump();
+  EXPECT_LE(run.at("seconds_shedding_with_cpu_gap").get<std::size_t>(), run.at("seconds_shedding").get<std::size_t>());
+  EXPECT_NE(read_bytes(said).find("CPU gaps > 20 ms"), std::string::npos);
 }
 
 // Every format that streams goes through a pipe both ways and reads back as the file it came from.
