@@ -47,6 +47,13 @@ long peak_rss_kib() {
   return u.ru_maxrss;
 }
 long rss_kib() { return std::max(0L, status_kib("VmRSS:")); }
+// The CPU time the process has used, user and system, in seconds.
+double cpu_seconds() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  const auto s = [](const timeval& t) { return static_cast<double>(t.tv_sec) + static_cast<double>(t.tv_usec) / 1e6; };
+  return s(u.ru_utime) + s(u.ru_stime);
+}
 
 struct Result {
   std::string mode;
@@ -67,12 +74,11 @@ struct PacedResult {
   LatencyHistogram latency;
   std::vector<long> rss_kib;               // once a second
   std::vector<std::uint64_t> shed_so_far;  // shed and dropped, once a second
+  std::vector<double> cpu_so_far;          // the process's CPU seconds, once a second
   // Times a CPU was taken from the whole program (app/cpu_watch.hpp), and how many were watched.
   std::vector<CpuWatch::Gap> cpu_gaps;
   std::size_t cpus_watched = 0;
 };
-
-constexpr double kCpuGapMs = 20;
 
 // The seconds of a run in which something was shed or dropped, and how many of them had a CPU
 // gap (the machine's stall) overlapping that second or the one before it (a chunk is shed when
@@ -90,11 +96,12 @@ std::pair<std::size_t, std::size_t> shedding_seconds_with_cpu_gaps(const PacedRe
 }
 
 // Events arrive at `rate` per second: the recording looped (its own times, shifted a period per
-// loop), a slice (about a millisecond's worth) pushed as soon as its first event is due, with that due time as
-// its arrival, so that a pipeline that falls behind shows it in the latency. Between slices the
+// loop), a slice (about a millisecond's worth) pushed when its last event is due, with that due
+// time as its arrival, so that a pipeline that falls behind shows it in the latency. Between slices the
 // pacer spins (`spin`) or sleeps: a sleeping thread on a VM can wake tens of milliseconds late
 // (bench/wakeup-gaps.py), a lateness of the simulated source rather than of the pipeline.
-PacedResult paced_run(Denoiser& denoiser, const EventChunk& recording, std::int64_t period, double rate, double seconds, bool spin) {
+// `cpu_gap_ms`: the CPU gaps worth noting (app/cpu_watch.hpp).
+PacedResult paced_run(Denoiser& denoiser, const EventChunk& recording, std::int64_t period, double rate, double seconds, bool spin, double cpu_gap_ms) {
   using clock = std::chrono::steady_clock;
   PacedResult r;
   r.target_rate = rate;
@@ -102,7 +109,7 @@ PacedResult paced_run(Denoiser& denoiser, const EventChunk& recording, std::int6
   std::vector<Event> slice;
   std::vector<Decision> drain;
   std::uint64_t pushed = 0;
-  CpuWatch watch(kCpuGapMs);
+  CpuWatch watch(cpu_gap_ms);
   const auto start = clock::now();
   auto next_sample = start;
   for (;;) {
@@ -113,23 +120,24 @@ PacedResult paced_run(Denoiser& denoiser, const EventChunk& recording, std::int6
       r.rss_kib.push_back(rss_kib());
       const DenoiserCounts c = denoiser.counts();
       r.shed_so_far.push_back(c.shed + c.dropped);
+      r.cpu_so_far.push_back(cpu_seconds());
       next_sample += std::chrono::seconds(1);
     }
-    const auto due = static_cast<std::uint64_t>(elapsed * rate);
-    if (due <= pushed) {
-      const double wait_s = (static_cast<double>(pushed) + 1) / rate - elapsed;
+    // Slices of a 1024th of a second (at least 64 events), each handed on when its last event is
+    // due, as a sensor's driver hands on packets (and as `filter --realtime` paces a file).
+    const std::uint64_t n = std::min<std::uint64_t>(std::max<std::uint64_t>(64, static_cast<std::uint64_t>(rate / 1024)),
+                                                    recording.size() - pushed % recording.size());
+    if (static_cast<std::uint64_t>(elapsed * rate) < pushed + n) {
+      const double wait_s = static_cast<double>(pushed + n) / rate - elapsed;
       if (spin) std::this_thread::yield();
-      else std::this_thread::sleep_for(std::chrono::duration<double>(std::min(wait_s, 100e-6)));
+      else std::this_thread::sleep_for(std::chrono::duration<double>(std::min(wait_s, 1e-3)));
       continue;
     }
-    // At most a 1024th of a second's worth at a time, so that arrivals stay fine-grained.
-    const std::uint64_t n = std::min<std::uint64_t>({due - pushed, std::max<std::uint64_t>(64, static_cast<std::uint64_t>(rate / 1024)),
-                                                     recording.size() - pushed % recording.size()});
     const std::uint64_t at = pushed % recording.size();
     const std::int64_t shift = static_cast<std::int64_t>(pushed / recording.size()) * period;
     slice.assign(recording.events.begin() + static_cast<long>(at), recording.events.begin() + static_cast<long>(at + n));
     for (Event& e : slice) e.t += shift;
-    const auto arrived = start + std::chrono::duration_cast<clock::duration>(std::chrono::duration<double>(static_cast<double>(pushed) / rate));
+    const auto arrived = start + std::chrono::duration_cast<clock::duration>(std::chrono::duration<double>(static_cast<double>(pushed + n) / rate));
     const double late_ms = std::chrono::duration<double, std::milli>(clock::now() - arrived).count();
     r.late_slices += late_ms > 5;
     r.max_late_ms = std::max(r.max_late_ms, late_ms);
@@ -299,7 +307,9 @@ Runner add_bench_command(CLI::App& app) {
           std::to_string(flags.threads) + (tbb_threads > flags.threads ? " threads beside the source's" : " threads, the source's included");
       const std::string memory = a->lock_memory ? lock_memory_in_ram() : "not locked";
       std::printf("paced: overload %s, %s, memory %s\n", policy.c_str(), threads_said.c_str(), memory.c_str());
-      std::printf("\n| load | rate (Mev/s) | achieved | latency p50 (ms) | p99 (ms) | p99.9 (ms) | max (ms) | shed | dropped | slices pushed >5 ms late | latest push (ms) | RSS after 1 min, min-max (MiB) | CPU gaps > %.0f ms: count, largest (ms) | seconds shedding: all, with a CPU gap |\n", kCpuGapMs);
+      // A backlog half the budget old sheds (evdenoise/denoiser.hpp): a CPU gap that long can be its cause.
+      const double cpu_gap_ms = flags.max_latency_ms / 2;
+      std::printf("\n| load | rate (Mev/s) | achieved | latency p50 (ms) | p99 (ms) | p99.9 (ms) | max (ms) | shed | dropped | slices pushed >5 ms late | latest push (ms) | RSS after 1 min, min-max (MiB) | CPU gaps > %.0f ms: count, largest (ms) | seconds shedding: all, with a CPU gap |\n", cpu_gap_ms);
       std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
       std::fflush(stdout);  // a watcher of the output knows the paced runs have begun
       std::vector<PacedResult> runs;
@@ -308,7 +318,7 @@ Runner add_bench_command(CLI::App& app) {
                             {"paced", nlohmann::json::array()}};
       for (std::size_t k = 0; k < rates.size() && !stop_requested(); ++k) {
         const auto made = flags.make(geometry, model);
-        PacedResult r = paced_run(*made, recording, period, rates[k], a->seconds, a->pacer == "spin");
+        PacedResult r = paced_run(*made, recording, period, rates[k], a->seconds, a->pacer == "spin", cpu_gap_ms);
         r.label = k < a->load.size() ? std::to_string(static_cast<int>(a->load[k])) + " %" : std::to_string(rates[k] / 1e6).substr(0, 4) + " Mev/s";
         // RSS from the first minute on when the run is that long, else from its second half.
         const std::size_t from = r.rss_kib.size() > 60 ? 60 : r.rss_kib.size() / 2;
@@ -330,7 +340,7 @@ Runner add_bench_command(CLI::App& app) {
         out["paced"].push_back({{"label", r.label}, {"rate", rates[k]}, {"achieved_rate", r.achieved_rate}, {"events", r.events},
                                 {"latency_p50_ms", ms(0.5)}, {"latency_p99_ms", ms(0.99)}, {"latency_p999_ms", ms(0.999)},
                                 {"latency_max_ms", static_cast<double>(r.latency.max_ns()) / 1e6}, {"shed", r.shed}, {"dropped", r.dropped},
-                                {"late_slices", r.late_slices}, {"latest_push_ms", r.max_late_ms}, {"rss_kib_per_second", r.rss_kib}, {"shed_and_dropped_by_second", r.shed_so_far},
+                                {"late_slices", r.late_slices}, {"latest_push_ms", r.max_late_ms}, {"rss_kib_per_second", r.rss_kib}, {"shed_and_dropped_by_second", r.shed_so_far}, {"cpu_seconds_by_second", r.cpu_so_far},
                                 {"cpus_watched", r.cpus_watched}, {"cpu_gaps", gaps}, {"seconds_shedding", shedding},
                                 {"seconds_shedding_with_cpu_gap", shedding_with_gap}});
         runs.push_back(std::move(r));

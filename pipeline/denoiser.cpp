@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <atomic>
 #include <deque>
+#include <iterator>
 #include <cmath>
 #include <optional>
 #include <map>
@@ -482,12 +483,12 @@ void Denoiser::push(std::span<const Event> events, std::chrono::steady_clock::ti
 void Denoiser::flush() { impl_->flush(); }
 
 std::size_t Denoiser::pull(std::vector<Decision>& out, std::size_t max) {
+  // Straight into `out`: a buffer of Decisions on the stack is initialised on every call, which
+  // took a third of a paced source's thread (it pulls after every slice).
   std::size_t got = 0;
-  Decision buffer[1024];
   while (got < max) {
-    const std::size_t n = impl_->decisions.try_dequeue_bulk(buffer, std::min<std::size_t>(1024, max - got));
+    const std::size_t n = impl_->decisions.try_dequeue_bulk(std::back_inserter(out), max - got);
     if (n == 0) break;
-    out.insert(out.end(), buffer, buffer + n);
     got += n;
   }
   return got;
