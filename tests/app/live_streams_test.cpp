@@ -108,7 +108,7 @@ TEST(LiveStreams, BenchSeesTheTimesTheProgramWasNotRun) {
     if (gap.at("ms").get<double>() >= 200) stopped_on.insert(gap.at("cpu").get<int>());
   EXPECT_EQ(stopped_on.size(), run.at("cpus_watched").get<std::size_t>()) << run.at("cpu_gaps").dump();
   EXPECT_LE(run.at("seconds_shedding_with_cpu_gap").get<std::size_t>(), run.at("seconds_shedding").get<std::size_t>());
-  EXPECT_NE(read_bytes(said).find("CPU gaps > 20 ms"), std::string::npos);
+  EXPECT_NE(read_bytes(said).find("CPU gaps > 10 ms"), std::string::npos);  // half the default budget
 }
 
 // Every format that streams goes through a pipe both ways and reads back as the file it came from.
