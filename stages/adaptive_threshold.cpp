@@ -49,7 +49,7 @@ void AdaptiveThreshold::update(std::int64_t t) {
   // The cut at the lower edge of bin b removes bins below b: the share of noise removed, minus
   // the share of all events removed, is what the balanced accuracy grows with; less what the
   // move from the model's own threshold costs. The gains first, with no dependence between bins
-  // (a loop the compiler vectorises), then the first best.
+  // (their divisions overlap; GCC 12 at -O2 does not vectorise the loop), then the first best.
   std::array<double, kBins + 1> gain;
   for (std::size_t b = 0; b <= kBins; ++b) gain[b] = below_probes[b] / probes_total - below_events[b] / events_total - shift_cost_[b];
   int best_bin = -1;

@@ -3,6 +3,7 @@
 // compares the decisions with those of the same recording filtered file to file.
 #include <gtest/gtest.h>
 
+#include <cstdint>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <string>
@@ -107,7 +108,13 @@ TEST(LiveStreams, BenchSeesTheTimesTheProgramWasNotRun) {
   for (const auto& gap : run.at("cpu_gaps"))
     if (gap.at("ms").get<double>() >= 200) stopped_on.insert(gap.at("cpu").get<int>());
   EXPECT_EQ(stopped_on.size(), run.at("cpus_watched").get<std::size_t>()) << run.at("cpu_gaps").dump();
-  EXPECT_LE(run.at("seconds_shedding_with_cpu_gap").get<std::size_t>(), run.at("seconds_shedding").get<std::size_t>());
+  // The seconds with shedding are those in which the per-second count grew (the last against the total).
+  const auto so_far = run.at("shed_and_dropped_by_second").get<std::vector<std::uint64_t>>();
+  const std::uint64_t total = run.at("shed").get<std::uint64_t>() + run.at("dropped").get<std::uint64_t>();
+  std::size_t shedding = 0;
+  for (std::size_t k = 0; k < so_far.size(); ++k) shedding += (k + 1 < so_far.size() ? so_far[k + 1] : total) > so_far[k];
+  EXPECT_EQ(run.at("seconds_shedding").get<std::size_t>(), shedding);
+  EXPECT_LE(run.at("seconds_shedding_with_cpu_gap").get<std::size_t>(), shedding);
   EXPECT_NE(read_bytes(said).find("CPU gaps > 10 ms"), std::string::npos);  // half the default budget
 }
 
