@@ -81,8 +81,8 @@ struct PacedResult {
 };
 
 // The seconds of a run in which something was shed or dropped, and how many of them had a CPU
-// gap (the machine's stall) overlapping that second or the one before it (a chunk is shed when
-// its budget has run out, up to a budget after the stall began).
+// gap (the machine's stall) overlapping that second or the one before it (chunks shed once the
+// oldest undecided one is half the budget old, which can be a budget after the stall began).
 std::pair<std::size_t, std::size_t> shedding_seconds_with_cpu_gaps(const PacedResult& r) {
   std::size_t shedding = 0, with_gap = 0;
   for (std::size_t k = 0; k < r.shed_so_far.size(); ++k) {
