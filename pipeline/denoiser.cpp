@@ -268,7 +268,10 @@ struct Denoiser::Impl {
     --in_flight;
   }
 
-  std::size_t limit() const { return std::max<std::size_t>(1, config.chunks_in_flight); }
+  std::size_t limit() const {
+    if (config.chunks_in_flight > 0) return config.chunks_in_flight;
+    return config.overload == Overload::block ? 32 : 128;
+  }
   std::int64_t budget_ns() const { return std::chrono::duration_cast<std::chrono::nanoseconds>(config.max_latency).count(); }
 
   // How long the oldest chunk the model has not decided has used of its budget; 0 when none is.

@@ -436,6 +436,35 @@ TEST(Denoiser, WithinTheBudgetShedDecidesAsBlockDoes) {
   }
 }
 
+// Under shed and drop the budget bounds the backlog, and the graph's room only memory: a burst of
+// 64 chunks at once (a pause of the source's host, then its events) is far from the default
+// room there and is left to the model, where a room of 32 chunks, the block policy's, sheds.
+TEST(Denoiser, UnderShedABurstWithinTheBudgetIsLeftToTheModel) {
+  const Geometry g{48, 32};
+  auto model = std::make_shared<const GnnTransformer>(GnnTransformer::random(ModelSpec{}, 2));
+  DenoiserConfig c;
+  c.geometry = g;
+  c.threads = 2;
+  c.batch_size = 64;
+  const std::size_t chunk = c.batch_size * 2;  // two shards
+  const auto events = test::crowded_stream(g, 64 * chunk, 59);
+  c.overload = Overload::shed;
+  c.max_latency = std::chrono::hours(1);
+  for (const std::size_t room : {std::size_t{0}, std::size_t{32}}) {
+    c.chunks_in_flight = room;
+    Denoiser d(model, c);
+    d.push(events);
+    d.flush();
+    std::vector<Decision> out;
+    d.pull(out);
+    ASSERT_EQ(out.size(), events.size());
+    // The producer hands on a chunk in microseconds and the model takes far longer for one, so
+    // a room of 32 fills.
+    if (room == 0) EXPECT_EQ(d.counts().shed, 0u);
+    else EXPECT_GT(d.counts().shed, 0u);
+  }
+}
+
 // The budget is the denoiser's: events that arrived long ago while the caller was elsewhere (a
 // source that delivers late, a link with a constant delay) are not shed for it, while those that
 // waited on a full graph are, whatever their arrival.

@@ -72,10 +72,14 @@ struct DenoiserConfig {
   int shards = 0;       // 0: one per thread in batch mode, one in sequential mode
   int tile_width = 32;  // columns per tile
   float threshold = -1; // < 0: the model's own
-  // Enough for the caller, which helps the workers until the graph is empty, to leave them a
-  // long stretch of work before it does (measured on 2 cores: 16 chunks of 256 cost a tenth of
-  // the throughput that 32 of 512 give).
-  std::size_t chunks_in_flight = 32;
+  // 0: 32 under block, enough for the caller, which helps the workers until the graph is empty,
+  // to leave them a long stretch of work before it does (measured on 2 cores: 16 chunks of 256
+  // cost a tenth of the throughput that 32 of 512 give). 128 under shed and drop, where a full
+  // graph sheds: 32 chunks are 3-4 ms of the model's work, which a pause of the machine for a
+  // few ms fills at half the load; 128 (about 14 ms) hold more than a pause builds before the
+  // backlog's age sheds, and less than the budget at overload, where a deeper graph is a longer
+  // wait (docs/speed.md, 2026-12-21).
+  std::size_t chunks_in_flight = 0;
   Overload overload = Overload::block;
   std::chrono::microseconds max_latency{20000};  // shed and drop: from an event's arrival to its decision
   std::string fallback = "stcf";                 // shed: a filter spec (<evdenoise/event_filter.hpp>)
