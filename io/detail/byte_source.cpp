@@ -20,7 +20,7 @@ ByteSource::ByteSource(const std::string& path, std::size_t buffer_bytes, const 
       fd_ = STDIN_FILENO;
       owns_fd_ = false;
       break;
-    case Endpoint::tcp_connect: fd_ = connect_tcp(path); break;
+    case Endpoint::tcp_connect: fd_ = connect_tcp(path, std::chrono::seconds(10), stop_); break;
     case Endpoint::tcp_listen: throw FormatError(path, 0, "a tcp-listen:// address is an output; read from tcp://HOST:PORT");
     case Endpoint::file:
       fd_ = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);

@@ -1,13 +1,18 @@
 #include "io/detail/socket.hpp"
 
 #include <arpa/inet.h>
-#include <cerrno>
-#include <cstring>
+#include <fcntl.h>
 #include <netdb.h>
 #include <netinet/in.h>
 #include <netinet/tcp.h>
+#include <poll.h>
 #include <sys/socket.h>
 #include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cstdint>
+#include <cstring>
 
 #include <evdenoise/error.hpp>
 #include <evdenoise/format.hpp>
@@ -73,9 +78,47 @@ int first_socket(const std::string& url, bool passive, const char* what, Use use
 
 }  // namespace
 
-int connect_tcp(const std::string& url) {
-  return first_socket(url, false, "cannot connect", [](int fd, const addrinfo& a) {
-    if (::connect(fd, a.ai_addr, a.ai_addrlen) != 0) return false;
+namespace {
+
+// connect() on a non-blocking socket, then a wait for the handshake in slices that look at `stop`;
+// errno says why it failed (ETIMEDOUT when the time ran out, EINTR when stopped).
+bool connect_within(int fd, const addrinfo& a, std::chrono::milliseconds timeout, const std::atomic<bool>* stop) {
+  const int flags = ::fcntl(fd, F_GETFL);
+  if (flags < 0 || ::fcntl(fd, F_SETFL, flags | O_NONBLOCK) != 0) return false;
+  if (::connect(fd, a.ai_addr, a.ai_addrlen) != 0) {
+    if (errno != EINPROGRESS) return false;
+    const auto give_up = std::chrono::steady_clock::now() + timeout;
+    for (;;) {
+      if (stop && stop->load()) {
+        errno = EINTR;
+        return false;
+      }
+      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(give_up - std::chrono::steady_clock::now());
+      if (left.count() <= 0) {
+        errno = ETIMEDOUT;
+        return false;
+      }
+      pollfd p{fd, POLLOUT, 0};
+      const int ready = ::poll(&p, 1, static_cast<int>(std::min<std::int64_t>(left.count(), 100)));
+      if (ready < 0 && errno != EINTR) return false;
+      if (ready > 0) break;
+    }
+    int error = 0;
+    socklen_t length = sizeof error;
+    if (::getsockopt(fd, SOL_SOCKET, SO_ERROR, &error, &length) != 0) return false;
+    if (error != 0) {
+      errno = error;
+      return false;
+    }
+  }
+  return ::fcntl(fd, F_SETFL, flags) == 0;
+}
+
+}  // namespace
+
+int connect_tcp(const std::string& url, std::chrono::milliseconds timeout, const std::atomic<bool>* stop) {
+  return first_socket(url, false, "cannot connect", [timeout, stop](int fd, const addrinfo& a) {
+    if (!connect_within(fd, a, timeout, stop)) return false;
     const int one = 1;
     ::setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
     return true;

@@ -9,6 +9,8 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <cerrno>
+#include <chrono>
 #include <cstring>
 #include <string>
 #include <thread>
@@ -17,6 +19,7 @@
 #include <evdenoise/reader.hpp>
 #include <evdenoise/writer.hpp>
 
+#include "io/detail/socket.hpp"
 #include "tests/support.hpp"
 
 namespace evd::test {
@@ -248,6 +251,34 @@ TEST(NetworkStream, NoServerIsAnErrorNamingTheAddress) {
     EXPECT_NE(std::string(e.what()).find(url), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("connect"), std::string::npos) << e.what();
   }
+}
+
+// A server that never answers the handshake: a listener that does not accept, whose queue is full,
+// drops the next connection's SYN, and the kernel would retry it for minutes. The connect gives up
+// at its timeout, or at once when stopped, naming the address.
+TEST(NetworkStream, AServerThatDoesNotAnswerTimesOutOrIsStopped) {
+  const int listener = detail::listen_tcp("tcp://127.0.0.1:0", 0);
+  const std::string url = "tcp://127.0.0.1:" + std::to_string(detail::local_port(listener));
+  std::vector<int> held;  // connections that filled the queue
+  std::string failure;
+  for (int k = 0; k < 16 && failure.empty(); ++k) {
+    try {
+      held.push_back(detail::connect_tcp(url, std::chrono::milliseconds(300)));
+    } catch (const FormatError& e) {
+      failure = e.what();
+    }
+  }
+  EXPECT_NE(failure.find(url), std::string::npos) << failure;
+  EXPECT_NE(failure.find(std::strerror(ETIMEDOUT)), std::string::npos) << failure;
+  const std::atomic<bool> stop{true};
+  try {
+    detail::connect_tcp(url, std::chrono::hours(1), &stop);
+    FAIL() << "connected to a full queue";
+  } catch (const FormatError& e) {
+    EXPECT_NE(std::string(e.what()).find(std::strerror(EINTR)), std::string::npos) << e.what();
+  }
+  for (const int fd : held) ::close(fd);
+  ::close(listener);
 }
 
 // What the server sends two clients is what was written, for each, whole; and the clients read
