@@ -76,10 +76,6 @@ int first_socket(const std::string& url, bool passive, const char* what, Use use
   throw FormatError(url, 0, std::string(what) + ": " + std::strerror(error));
 }
 
-}  // namespace
-
-namespace {
-
 // connect() on a non-blocking socket, then a wait for the handshake in slices that look at `stop`;
 // errno says why it failed (ETIMEDOUT when the time ran out, EINTR when stopped).
 bool connect_within(int fd, const addrinfo& a, std::chrono::milliseconds timeout, const std::atomic<bool>* stop) {

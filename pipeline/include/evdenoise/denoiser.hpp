@@ -11,9 +11,10 @@
 // `batch_size` x shards, so that each shard scores its share in batches of about (at most)
 // `batch_size`; in sequential mode every event is its own message through the whole graph, run
 // on the caller's thread. Decisions and scores are identical for any mode, batch size, thread
-// count, shard count and tile width. At most `chunks_in_flight` chunks are inside the graph at
-// once (one event in sequential mode): beyond that, push() runs graph work on the caller's
-// thread until the graph has drained, so memory stays flat on endless streams.
+// count, shard count and tile width. At most `chunks_in_flight` chunks (by default 32, 128 under
+// shed and drop) are inside the graph at once (one event in sequential mode): beyond that,
+// push() runs graph work on the caller's thread until the graph has drained (under shed and drop
+// the chunk is shed instead), so memory stays flat on endless streams.
 //
 // Overload (batch mode): a live source cannot wait. Under Overload::shed or ::drop a chunk that
 // would wait past half of `max_latency` for the model behind the others (the graph is full, or
