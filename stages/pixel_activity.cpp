@@ -1,6 +1,8 @@
 #include "stages/pixel_activity.hpp"
 
 #include <algorithm>
+#include <cstddef>
+#include <cstring>
 #include <stdexcept>
 
 namespace evd {
@@ -16,14 +18,8 @@ PixelActivity::PixelActivity(const Geometry& geometry, std::int64_t bin_us, std:
   if (bin_us < 1) throw std::invalid_argument("pixel activity: the bin must be positive");
   if (floor_us < 0) throw std::invalid_argument("pixel activity: the floor of the covered time must not be negative");
   stride_ = static_cast<std::size_t>(geometry.width) + 2;
-  cells_.resize(stride_ * (static_cast<std::size_t>(geometry.height) + 2));
-}
-
-inline std::uint32_t PixelActivity::count_at(const Cell& c, std::uint32_t bin) {
-  const std::uint32_t behind = bin - c.bin;  // 0: this bin, 1: the one before, else older (or never)
-  // Masks rather than branches: which of the two a neighbour contributes is unpredictable.
-  const std::uint32_t previous_mask = 0u - static_cast<std::uint32_t>(behind == 0), current_mask = 0u - static_cast<std::uint32_t>(behind <= 1);
-  return (std::uint32_t{c.previous} & previous_mask) + (std::uint32_t{c.current} & current_mask);
+  // One spare cell: values() reads four cells of a row, the last one past the bottom-right corner.
+  cells_.resize(stride_ * (static_cast<std::size_t>(geometry.height) + 2) + 1);
 }
 
 std::uint32_t PixelActivity::bin_at(std::int64_t t) {
@@ -49,16 +45,38 @@ float PixelActivity::scale_at(std::int64_t t, std::uint32_t bin) const {
   return static_cast<float>(2 * bin_us_) / static_cast<float>(covered);
 }
 
-// Inlined into both callers: it is a few compares, and a call keeps the counts out of registers.
+// Inlined into both callers. The 3x3 block as three rows of four cells, in 4-lane vectors (SSE2,
+// the baseline): a cell's count and the maximum over the eight neighbours without a branch or a
+// compare chain per cell, which profiles put at half of this stage. The fourth cell of each row is
+// read (the padding and one spare cell at the end make it exist) and masked out.
 __attribute__((always_inline)) inline void PixelActivity::values(std::size_t at, std::uint32_t bin, float scale, float& own, float& around) const {
-  const Cell* above = &cells_[at - stride_ - 1];
-  const Cell* row = &cells_[at - 1];
-  const Cell* below = &cells_[at + stride_ - 1];
-  own = static_cast<float>(count_at(row[1], bin)) * scale;
-  // The eight neighbours as a tree of maxima (an initializer list of them goes through memory).
-  const std::uint32_t a = std::max(count_at(above[0], bin), count_at(above[1], bin)), b = std::max(count_at(above[2], bin), count_at(row[0], bin));
-  const std::uint32_t c = std::max(count_at(row[2], bin), count_at(below[0], bin)), d = std::max(count_at(below[1], bin), count_at(below[2], bin));
-  around = static_cast<float>(std::max(std::max(a, b), std::max(c, d))) * scale;
+  using U4 = std::uint32_t __attribute__((vector_size(16)));
+  using I4 = std::int32_t __attribute__((vector_size(16)));
+  static_assert(sizeof(Cell) == 8 && offsetof(Cell, bin) == 0 && offsetof(Cell, current) == 4 && offsetof(Cell, previous) == 6);
+  const U4 now = U4{} + bin;
+  // A row's four cells: bins in the even words, current | previous << 16 in the odd ones.
+  const auto row_counts = [&](const Cell* first) {
+    U4 lo, hi;
+    std::memcpy(&lo, first, 16);
+    std::memcpy(&hi, first + 2, 16);
+    const U4 bins = __builtin_shuffle(lo, hi, U4{0, 2, 4, 6});
+    const U4 packed = __builtin_shuffle(lo, hi, U4{1, 3, 5, 7});
+    const U4 behind = now - bins;  // 0: this bin, 1: the one before, else older (or never)
+    const U4 current = packed & 0xffffu, previous = packed >> 16;
+    // A true compare is all ones: masks, not branches (which cells count is unpredictable).
+    return (I4)((current & (U4)(behind <= 1u)) + (previous & (U4)(behind == 0u)));
+  };
+  const I4 above = row_counts(&cells_[at - stride_ - 1]), row = row_counts(&cells_[at - 1]), below = row_counts(&cells_[at + stride_ - 1]);
+  own = static_cast<float>(row[1]) * scale;
+  // Counts are at most 2 x 65535, so signed maxima are exact; the centre and the fourth lanes are 0.
+  const I4 keep_row = {-1, 0, -1, 0}, keep_three = {-1, -1, -1, 0};
+  I4 m = row & keep_row;
+  m = m > above ? m : above;
+  m = m > below ? m : below;
+  m &= keep_three;
+  const I4 swapped = __builtin_shuffle(m, I4{1, 0, 3, 2});
+  m = m > swapped ? m : swapped;
+  around = static_cast<float>(std::max(m[0], m[2])) * scale;
 }
 
 __attribute__((always_inline)) inline void PixelActivity::prefetch_cells(const Event& e) const {

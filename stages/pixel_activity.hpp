@@ -48,7 +48,6 @@ class PixelActivity {
     std::uint32_t bin = 0;  // the bin `current` counts
     std::uint16_t current = 0, previous = 0;
   };
-  static std::uint32_t count_at(const Cell& c, std::uint32_t bin);  // events in bins `bin` - 1 and `bin`
   void prefetch_cells(const Event& e) const;
   void values(std::size_t at, std::uint32_t bin, float scale, float& own, float& around) const;
   float scale_at(std::int64_t t, std::uint32_t bin) const;  // at time t, in relative bin `bin`; 1 for raw counts
@@ -62,7 +61,7 @@ class PixelActivity {
   std::uint32_t bin_ = 0;                   // and its number, relative to first_bin_
   bool started_ = false;
   std::size_t stride_;
-  std::vector<Cell> cells_;  // padded by one pixel of never-firing cells on every side
+  std::vector<Cell> cells_;  // padded by one pixel of never-firing cells on every side, and one spare cell
 };
 
 }  // namespace evd
