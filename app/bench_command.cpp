@@ -82,7 +82,8 @@ struct PacedResult {
 
 // The seconds of a run in which something was shed or dropped, and how many of them had a CPU
 // gap (the machine's stall) overlapping that second or the one before it (chunks shed once the
-// oldest undecided one is half the budget old, which can be a budget after the stall began).
+// oldest undecided one is half to three quarters of the budget old, which can be a budget after
+// the stall began).
 std::pair<std::size_t, std::size_t> shedding_seconds_with_cpu_gaps(const PacedResult& r) {
   std::size_t shedding = 0, with_gap = 0;
   for (std::size_t k = 0; k < r.shed_so_far.size(); ++k) {
@@ -307,7 +308,7 @@ Runner add_bench_command(CLI::App& app) {
           std::to_string(flags.threads) + (tbb_threads > flags.threads ? " threads beside the source's" : " threads, the source's included");
       const std::string memory = a->lock_memory ? lock_memory_in_ram() : "not locked";
       std::printf("paced: overload %s, %s, memory %s\n", policy.c_str(), threads_said.c_str(), memory.c_str());
-      // A backlog half the budget old sheds (evdenoise/denoiser.hpp): a CPU gap that long can be its cause.
+      // A backlog half the budget old can shed (pipeline/shed_rule.hpp): a CPU gap that long can be its cause.
       const double cpu_gap_ms = flags.max_latency_ms / 2;
       std::printf("\n| load | rate (Mev/s) | achieved | latency p50 (ms) | p99 (ms) | p99.9 (ms) | max (ms) | shed | dropped | slices pushed >5 ms late | latest push (ms) | RSS after 1 min, min-max (MiB) | CPU gaps > %.0f ms: count, largest (ms) | seconds shedding: all, with a CPU gap |\n", cpu_gap_ms);
       std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");

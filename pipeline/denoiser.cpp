@@ -23,6 +23,7 @@
 #include <thread>
 
 #include "model/gnn_transformer.hpp"
+#include "pipeline/shed_rule.hpp"
 #include "pipeline/time_inside.hpp"
 #include "stages/adaptive_threshold.hpp"
 #include "stages/work_chunk.hpp"
@@ -120,6 +121,7 @@ struct Denoiser::Impl {
   // then that the caller spent elsewhere (see time_inside.hpp), so that only the denoiser's own
   // backlog sheds.
   TimeInside caller_inside;
+  ShedRule shed_rule{0};  // on the budget once the config is known
   std::atomic<std::uint64_t> next_delivered{0};  // every chunk below this seq has been delivered
   std::int64_t pending_budget_from_ns = 0;
   // Written by submit() (the producer's or the deadline watch's), read by counts() at any time.
@@ -164,6 +166,7 @@ struct Denoiser::Impl {
       }
     }
     if (config.overload == Overload::shed) fallback = make_filter(config.fallback, config.geometry);
+    shed_rule = ShedRule(budget_ns());
     arena.execute([&] { build_graph(); });
     if (config.mode == Mode::batch && config.batch_size > 1)
       deadline_watch = std::jthread([this](std::stop_token stop) { watch_deadline(stop); });
@@ -280,11 +283,16 @@ struct Denoiser::Impl {
     while (!undecided.empty() && undecided.front().seq < done) undecided.pop_front();
     return undecided.empty() ? 0 : now_ns() - undecided.front().budget_from_ns;
   }
-  // Whether a chunk submitted now would wait past half the budget behind the others: the graph is
-  // full, or the oldest chunk the model has not decided has waited that long. (Not its own wait:
-  // with nothing ahead of it the model decides it in well under a millisecond, and on two cores
-  // shared with two workers that wait is mostly the caller preempted inside push().)
-  bool overloaded() { return backlog_age_ns() > budget_ns() / 2 || in_flight >= limit(); }
+  // Whether a chunk submitted now is shed: the graph is full, or the oldest chunk the model has
+  // not decided has waited as long as the shed rule allows (pipeline/shed_rule.hpp). (Not its own
+  // wait: with nothing ahead of it the model decides it in well under a millisecond, and on two
+  // cores shared with two workers that wait is mostly the caller preempted inside push().)
+  bool overloaded() {
+    const std::int64_t age = backlog_age_ns(), now = now_ns();
+    const bool over = in_flight >= limit() || shed_rule.sheds(age, now);
+    if (over) shed_rule.shed_at(now);
+    return over;
+  }
 
   // Decides the chunk without the model and sends it to the output, in its place.
   void relieve(const WorkChunkPtr& c) {

@@ -38,6 +38,7 @@ add_executable(evdenoise_tests
   pipeline/denoiser_test.cpp
   pipeline/latency_histogram_test.cpp
   pipeline/time_inside_test.cpp
+  pipeline/shed_rule_test.cpp
   pipeline/embedding_api_test.cpp
   pipeline/evaluation_test.cpp
   app/programs_test.cpp

@@ -16,10 +16,12 @@
 // push() runs graph work on the caller's thread until the graph has drained (under shed and drop
 // the chunk is shed instead), so memory stays flat on endless streams.
 //
-// Overload (batch mode): a live source cannot wait. Under Overload::shed or ::drop a chunk that
-// would wait past half of `max_latency` for the model behind the others (the graph is full, or
-// the oldest undecided chunk has waited that long) is decided at once, in its place in the
-// stream, by the fallback filter (shed) or not at all (drop: keep = 0); its decisions say so
+// Overload (batch mode): a live source cannot wait. Under Overload::shed or ::drop a chunk is
+// decided at once when the graph is full, or when the oldest undecided chunk has waited three
+// quarters of `max_latency` (half of it while anything was shed in the last five budgets: a
+// sustained overload, whose tail that level keeps near the budget; a pause of the machine at a
+// lower load is drained by the model). It is decided in its place in the stream, by the fallback
+// filter (shed) or not at all (drop: keep = 0); its decisions say so
 // (Decision::by) and DenoiserCounts counts them. An event's wait counts from its arrival, less
 // the time until the push() that brings it that the caller spent outside push() (a source that
 // delivered late, a thread the machine did not run: lateness that shedding cannot win back);
