@@ -59,8 +59,8 @@ __attribute__((always_inline)) inline void PixelActivity::values(std::size_t at,
     U4 lo, hi;
     std::memcpy(&lo, first, 16);
     std::memcpy(&hi, first + 2, 16);
-    const U4 bins = __builtin_shuffle(lo, hi, U4{0, 2, 4, 6});
-    const U4 packed = __builtin_shuffle(lo, hi, U4{1, 3, 5, 7});
+    const U4 bins = __builtin_shufflevector(lo, hi, 0, 2, 4, 6);
+    const U4 packed = __builtin_shufflevector(lo, hi, 1, 3, 5, 7);
     const U4 behind = now - bins;  // 0: this bin, 1: the one before, else older (or never)
     const U4 current = packed & 0xffffu, previous = packed >> 16;
     // A true compare is all ones: masks, not branches (which cells count is unpredictable).
@@ -74,7 +74,7 @@ __attribute__((always_inline)) inline void PixelActivity::values(std::size_t at,
   m = m > above ? m : above;
   m = m > below ? m : below;
   m &= keep_three;
-  const I4 swapped = __builtin_shuffle(m, I4{1, 0, 3, 2});
+  const I4 swapped = __builtin_shufflevector(m, m, 1, 0, 3, 2);
   m = m > swapped ? m : swapped;
   around = static_cast<float>(std::max(m[0], m[2])) * scale;
 }
