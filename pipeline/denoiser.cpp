@@ -277,19 +277,19 @@ struct Denoiser::Impl {
   }
   std::int64_t budget_ns() const { return std::chrono::duration_cast<std::chrono::nanoseconds>(config.max_latency).count(); }
 
-  // How long the oldest chunk the model has not decided has used of its budget; 0 when none is.
-  std::int64_t backlog_age_ns() {
+  // How long the oldest chunk the model has not decided has used of its budget at `now`; 0 when none is.
+  std::int64_t backlog_age_ns(std::int64_t now) {
     const std::uint64_t done = next_delivered.load(std::memory_order_acquire);
     while (!undecided.empty() && undecided.front().seq < done) undecided.pop_front();
-    return undecided.empty() ? 0 : now_ns() - undecided.front().budget_from_ns;
+    return undecided.empty() ? 0 : now - undecided.front().budget_from_ns;
   }
   // Whether a chunk submitted now is shed: the graph is full, or the oldest chunk the model has
   // not decided has waited as long as the shed rule allows (pipeline/shed_rule.hpp). (Not its own
   // wait: with nothing ahead of it the model decides it in well under a millisecond, and on two
   // cores shared with two workers that wait is mostly the caller preempted inside push().)
   bool overloaded() {
-    const std::int64_t age = backlog_age_ns(), now = now_ns();
-    const bool over = in_flight >= limit() || shed_rule.sheds(age, now);
+    const std::int64_t now = now_ns();
+    const bool over = in_flight >= limit() || shed_rule.sheds(backlog_age_ns(now), now);
     if (over) shed_rule.shed_at(now);
     return over;
   }
@@ -339,7 +339,7 @@ struct Denoiser::Impl {
       // Beside as many workers as it asked for, the caller's help would only oversubscribe the
       // cores and keep it from its input. Beside fewer (TBB's limit not raised), it helps once the
       // backlog is a quarter of the budget old: the drain it joins keeps both threads busy.
-      if (workers < std::max(1, config.threads) && backlog_age_ns() > budget_ns() / 4) arena.execute([&] { graph->wait_for_all(); });
+      if (workers < std::max(1, config.threads) && backlog_age_ns(now_ns()) > budget_ns() / 4) arena.execute([&] { graph->wait_for_all(); });
     }
     c->shard_seq = next_shard_chunk++;
     if (operating_point) place_probes(*c);
