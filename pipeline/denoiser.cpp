@@ -47,6 +47,10 @@ bool caller_beside_workers(const DenoiserConfig& c) { return c.overload != Overl
 std::int64_t now_ns() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
+// The graph's room, in events, while a pause of the machine is ridden out (pipeline/shed_rule.hpp):
+// the backlog of a pause of about 100 ms at half of two cores' capacity (about 250,000 events),
+// with room to spare; 1024 chunks of 512.
+constexpr std::size_t kRideOutRoomEvents = std::size_t{1} << 19;
 }  // namespace
 
 struct Denoiser::Impl {
@@ -122,7 +126,11 @@ struct Denoiser::Impl {
   // backlog sheds.
   TimeInside caller_inside;
   ShedRule shed_rule{0};  // on the budget once the config is known
+  std::int64_t push_entered_ns = 0;  // while the producer is inside push(): when it entered
   std::atomic<std::uint64_t> next_delivered{0};  // every chunk below this seq has been delivered
+  // Under shed and drop: when a chunk last went out, and the longest wait between two since the
+  // producer last looked (a stop it did not see while it lasted: its own thread's).
+  std::atomic<std::int64_t> last_delivered_ns{0}, output_gap_ns{0};
   std::int64_t pending_budget_from_ns = 0;
   // Written by submit() (the producer's or the deadline watch's), read by counts() at any time.
   std::atomic<std::uint64_t> shed{0}, dropped{0};
@@ -168,6 +176,7 @@ struct Denoiser::Impl {
     if (config.overload == Overload::shed) fallback = make_filter(config.fallback, config.geometry);
     shed_rule = ShedRule(budget_ns());
     arena.execute([&] { build_graph(); });
+    if (config.overload != Overload::block && config.mode == Mode::batch && workers > 0 && config.chunks_in_flight == 0) make_room_for_a_pause();
     if (config.mode == Mode::batch && config.batch_size > 1)
       deadline_watch = std::jthread([this](std::stop_token stop) { watch_deadline(stop); });
   }
@@ -267,14 +276,40 @@ struct Denoiser::Impl {
     if (callback) callback(c->events, c->decisions);
     else decisions.enqueue_bulk(deliver_token, c->decisions.begin(), c->decisions.size());
     delivered += c->decisions.size();
+    if (config.overload != Overload::block) {
+      const std::int64_t t = now_ns();
+      const std::int64_t gap = t - last_delivered_ns.exchange(t, std::memory_order_relaxed);
+      std::int64_t longest = output_gap_ns.load(std::memory_order_relaxed);
+      while (gap > longest && !output_gap_ns.compare_exchange_weak(longest, gap, std::memory_order_relaxed)) {
+      }
+    }
     next_delivered.store(c->seq + 1, std::memory_order_release);
     --in_flight;
   }
 
   std::size_t limit() const {
     if (config.chunks_in_flight > 0) return config.chunks_in_flight;
-    return config.overload == Overload::block ? 32 : 128;
+    if (config.overload == Overload::block) return 32;
+    return shed_rule.riding_out() ? ride_out_room() : 128;
   }
+  // Each shard takes its share of a chunk: batch_size per shard fills the model's batches.
+  std::size_t events_per_chunk() const { return config.mode == Mode::sequential ? 1 : config.batch_size * static_cast<std::size_t>(shard_count); }
+  std::size_t ride_out_room() const { return std::max<std::size_t>(128, kRideOutRoomEvents / events_per_chunk()); }
+
+  // Under shed and drop the chunks a pause's backlog needs are made at the start, so that a pause
+  // later in the stream does not raise the memory (it stays flat on endless streams).
+  void make_room_for_a_pause() {
+    std::vector<WorkChunkPtr> room;
+    const std::size_t n = events_per_chunk();
+    for (std::size_t i = 0; i < ride_out_room(); ++i) {
+      WorkChunkPtr c = chunk_pool->take();
+      c->events.resize(n);
+      c->decisions.resize(n);
+      if (meter) meter->make_room(c->measures, n);
+      c->clear();
+      room.push_back(std::move(c));
+    }
+  }  // back to the pool
   std::int64_t budget_ns() const { return std::chrono::duration_cast<std::chrono::nanoseconds>(config.max_latency).count(); }
 
   // How long the oldest chunk the model has not decided has used of its budget at `now`; 0 when none is.
@@ -289,7 +324,18 @@ struct Denoiser::Impl {
   // cores shared with two workers that wait is mostly the caller preempted inside push().)
   bool overloaded() {
     const std::int64_t now = now_ns();
-    const bool over = in_flight >= limit() || shed_rule.sheds(backlog_age_ns(now), now);
+    const std::int64_t age = backlog_age_ns(now);
+    // How long the output has stood still with a backlog (now, or since the last look): a stopped
+    // thread anywhere in the graph, in a body or between them, holds it up; a busy graph delivers
+    // a chunk every fraction of a millisecond.
+    const std::int64_t still = std::max(now - last_delivered_ns.load(std::memory_order_relaxed), output_gap_ns.exchange(0, std::memory_order_relaxed));
+    const std::int64_t output_still = std::min(age, still);
+    // And how long the producer has been inside this push(), waiting for the lock included: a
+    // source the machine stops there (or a deadline watch it stops while holding the lock) holds
+    // its chunk as a stopped worker does.
+    const std::int64_t in_push = push_entered_ns > 0 ? now - push_entered_ns : 0;
+    shed_rule.held_up(std::max(in_push, output_still), now);
+    const bool over = in_flight >= limit() || shed_rule.sheds(age, now);
     if (over) shed_rule.shed_at(now);
     return over;
   }
@@ -390,6 +436,7 @@ struct Denoiser::Impl {
   void push(std::span<const Event> events, std::int64_t arrived_ns) {
     const std::int64_t entered_call = now_ns();
     std::lock_guard lock(producer);
+    push_entered_ns = entered_call;
     const bool given = arrived_ns >= 0;
     if (!given) arrived_ns = entered_call;
     const bool budgeted = config.overload != Overload::block;
@@ -400,11 +447,13 @@ struct Denoiser::Impl {
       std::int64_t entered;
       bool on;
       ~RecordCall() {
+        self.push_entered_ns = 0;
         if (on) self.caller_inside.record(entered, now_ns());
       }
     } record_call{*this, entered_call, budgeted};
-    // Each shard takes its share of a chunk: batch_size per shard fills the model's batches.
-    const std::size_t chunk_size = config.mode == Mode::sequential ? 1 : config.batch_size * static_cast<std::size_t>(shard_count);
+    // A source that comes late, its thread stopped outside push(), brings the pause's events at once.
+    if (budgeted) shed_rule.held_up(budget_from - arrived_ns, entered_call);
+    const std::size_t chunk_size = events_per_chunk();
     const bool timing = recording;
     // Events handed over together enter the pipeline together; those after a submit() (which
     // may have waited for room) enter when it returns.

@@ -8,6 +8,14 @@ StreamMeter::StreamMeter(const Geometry& geometry, const MeasureSpec& spec) : sp
   if (spec.activity_bin_us > 0) activity_ = std::make_unique<PixelActivity>(geometry, spec.activity_bin_us, spec.activity_floor_us);
 }
 
+void StreamMeter::make_room(EventMeasures& out, std::size_t n) const {
+  if (rate_) out.noise_rate.resize(n);  // the estimate writes it even when the model does not read it
+  if (rate_ && spec_.event_rate) out.event_rate.resize(n);
+  if (counts_) out.support_counts.resize(n * counts_->windows());
+  if (activity_) out.activity_own.resize(n), out.activity_around.resize(n);
+  out.clear();
+}
+
 void StreamMeter::measure(std::span<const Event> events, std::span<const Probe> probes, EventMeasures& out, EventMeasures& probes_out) {
   const std::size_t n = events.size(), m = probes.size();
   out.clear();

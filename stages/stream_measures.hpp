@@ -26,6 +26,9 @@ class StreamMeter {
   // `probes_out` with those of `probes` (each just before events[before], in order of before).
   void measure(std::span<const Event> events, std::span<const Probe> probes, EventMeasures& out, EventMeasures& probes_out);
   const MeasureSpec& spec() const { return spec_; }
+  // Leaves `out` empty with room for the measures of `n` events, each byte written once (so
+  // resident): memory a long stream then never has to ask for.
+  void make_room(EventMeasures& out, std::size_t n) const;
 
  private:
   MeasureSpec spec_;

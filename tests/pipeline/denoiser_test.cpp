@@ -465,6 +465,47 @@ TEST(Denoiser, UnderShedABurstWithinTheBudgetIsLeftToTheModel) {
   }
 }
 
+// A pause of the machine in a calm is ridden out (pipeline/shed_rule.hpp): here the output's
+// thread stops for 100 ms at a light load, and nothing is shed; the backlog is the model's. A stop
+// past the ride's limit (fifteen budgets, 300 ms) is shed.
+TEST(Denoiser, UnderShedAPauseInACalmIsRiddenOutAndALongStopIsShed) {
+  const Geometry g{48, 32};
+  auto model = std::make_shared<const GnnTransformer>(GnnTransformer::random(ModelSpec{}, 2));
+  DenoiserConfig c;
+  c.geometry = g;
+  c.threads = 2;
+  c.batch_size = 64;
+  c.overload = Overload::shed;
+  const std::size_t chunk = c.batch_size * 2;  // two shards
+  const std::size_t chunks = 450;
+  const auto events = test::crowded_stream(g, chunks * chunk, 61);
+  for (const auto stop : {std::chrono::milliseconds(100), std::chrono::milliseconds(700)}) {
+    Denoiser d(model, c);
+    std::size_t delivered = 0;
+    bool stopped = false;
+    d.set_callback([&](std::span<const Event>, std::span<const Decision> dec) {
+      delivered += dec.size();
+      if (!stopped && delivered > 300 * chunk) {
+        stopped = true;
+        std::this_thread::sleep_for(stop);
+      }
+    });
+    // A chunk every 4 ms: a light load for the model, under the sanitizers too. The stop begins
+    // at about 1.2 s, after a second of calm, and the pushes go on to 1.8 s, past the long stop's
+    // ride.
+    auto next = std::chrono::steady_clock::now();
+    for (std::size_t i = 0; i < chunks; ++i) {
+      d.push(std::span<const Event>(events.data() + i * chunk, chunk));
+      next += std::chrono::milliseconds(4);
+      std::this_thread::sleep_until(next);
+    }
+    d.flush();
+    EXPECT_EQ(delivered, events.size());
+    if (stop < std::chrono::milliseconds(300)) EXPECT_EQ(d.counts().shed, 0u);
+    else EXPECT_GT(d.counts().shed, 0u);
+  }
+}
+
 // The budget is the denoiser's: events that arrived long ago while the caller was elsewhere (a
 // source that delivers late, a link with a constant delay) are not shed for it, while those that
 // waited on a full graph are, whatever their arrival.

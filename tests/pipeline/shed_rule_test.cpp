@@ -1,5 +1,5 @@
 // The shed rule (pipeline/shed_rule.hpp): three quarters of the budget while nothing was shed
-// lately, half of it for five budgets after anything was.
+// lately, half of it for five budgets after anything was; a pause in a calm ridden out.
 #include <gtest/gtest.h>
 
 #include "pipeline/shed_rule.hpp"
@@ -35,6 +35,85 @@ TEST(ShedRule, ScalesWithTheBudget) {
   EXPECT_TRUE(rule.sheds(2701 * 1000 * kMs, 0));
   rule.shed_at(0);
   EXPECT_TRUE(rule.sheds(1801 * 1000 * kMs, 5 * std::int64_t{3600} * 1000 * kMs));
+}
+
+TEST(ShedRule, APauseInACalmIsRiddenOutUntilTheBacklogIsYoungAgain) {
+  ShedRule rule(20 * kMs);
+  EXPECT_FALSE(rule.sheds(0, 0));  // watched from time 0
+  // Within the first second watched: no calm yet.
+  rule.held_up(50 * kMs, 1000 * kMs);
+  EXPECT_FALSE(rule.riding_out());
+  // Held up for a quarter of the budget: not a pause.
+  rule.held_up(5 * kMs, 1001 * kMs);
+  EXPECT_FALSE(rule.riding_out());
+  rule.held_up(5 * kMs + 1, 1001 * kMs);
+  ASSERT_TRUE(rule.riding_out());
+  // Young at first (a late source's burst comes after the pause is seen): still riding.
+  EXPECT_FALSE(rule.sheds(2 * kMs, 1002 * kMs));
+  EXPECT_TRUE(rule.riding_out());
+  // The output stands still for 100 ms; the backlog, as old, is the model's.
+  rule.held_up(100 * kMs, 1101 * kMs);
+  EXPECT_FALSE(rule.sheds(101 * kMs, 1101 * kMs));
+  // The drain after it, within the longest hold and a budget.
+  EXPECT_FALSE(rule.sheds(120 * kMs, 1150 * kMs));
+  // Young again: the ride is over, and the levels apply (in a calm, the whole budget).
+  EXPECT_FALSE(rule.sheds(5 * kMs, 1200 * kMs));
+  EXPECT_FALSE(rule.riding_out());
+  EXPECT_FALSE(rule.sheds(20 * kMs, 1201 * kMs));
+  EXPECT_TRUE(rule.sheds(20 * kMs + 1, 1201 * kMs));
+}
+
+TEST(ShedRule, InACalmABacklogIsShedOnceItHasWaitedTheWholeBudget) {
+  ShedRule rule(20 * kMs);
+  // Watched from 0: for the first second no calm yet, and three quarters apply.
+  EXPECT_TRUE(rule.sheds(16 * kMs, 0));
+  EXPECT_TRUE(rule.sheds(16 * kMs, 1000 * kMs));
+  // Then a calm: the whole budget.
+  EXPECT_FALSE(rule.sheds(20 * kMs, 1000 * kMs + 1));
+  EXPECT_TRUE(rule.sheds(20 * kMs + 1, 1000 * kMs + 1));
+  // Once something is shed, the calm is over for a second: half the budget, then three quarters.
+  rule.shed_at(2000 * kMs);
+  EXPECT_TRUE(rule.sheds(11 * kMs, 2100 * kMs));
+  EXPECT_TRUE(rule.sheds(16 * kMs, 2500 * kMs));
+  EXPECT_FALSE(rule.sheds(16 * kMs, 3000 * kMs + 1));
+}
+
+TEST(ShedRule, ARideEndsWhenTheBacklogOutgrowsTheHoldByABudget) {
+  // A growing overload whose source came 8 ms late: shed once 28 ms old.
+  ShedRule rule(20 * kMs);
+  EXPECT_FALSE(rule.sheds(0, 0));
+  rule.held_up(8 * kMs, 2000 * kMs);
+  ASSERT_TRUE(rule.riding_out());
+  EXPECT_FALSE(rule.sheds(28 * kMs, 2020 * kMs));
+  EXPECT_TRUE(rule.sheds(28 * kMs + 1, 2021 * kMs));
+  EXPECT_FALSE(rule.riding_out());
+}
+
+TEST(ShedRule, ARideEndsAfterFifteenBudgets) {
+  ShedRule rule(20 * kMs);
+  EXPECT_FALSE(rule.sheds(0, 0));
+  rule.held_up(400 * kMs, 2000 * kMs);
+  EXPECT_FALSE(rule.sheds(290 * kMs, 2300 * kMs));
+  EXPECT_TRUE(rule.sheds(290 * kMs, 2300 * kMs + 1));
+  // However long the hold, an age past fifteen budgets is shed.
+  ShedRule aged(20 * kMs);
+  EXPECT_FALSE(aged.sheds(0, 0));
+  aged.held_up(400 * kMs, 2000 * kMs);
+  EXPECT_FALSE(aged.sheds(300 * kMs, 2010 * kMs));
+  EXPECT_TRUE(aged.sheds(300 * kMs + 1, 2010 * kMs));
+}
+
+TEST(ShedRule, APauseDuringAnOverloadIsShed) {
+  ShedRule rule(20 * kMs);
+  EXPECT_FALSE(rule.sheds(0, 0));
+  rule.shed_at(1000 * kMs);
+  // Within fifty budgets (a second) of the last shed: no calm, no ride.
+  rule.held_up(50 * kMs, 2000 * kMs);
+  EXPECT_FALSE(rule.riding_out());
+  EXPECT_TRUE(rule.sheds(16 * kMs, 2000 * kMs));
+  // A moment later: calm again.
+  rule.held_up(50 * kMs, 2000 * kMs + 1);
+  EXPECT_TRUE(rule.riding_out());
 }
 
 }  // namespace

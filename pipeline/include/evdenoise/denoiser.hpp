@@ -19,9 +19,14 @@
 // Overload (batch mode): a live source cannot wait. Under Overload::shed or ::drop a chunk is
 // decided at once when the graph is full, or when the oldest undecided chunk has waited three
 // quarters of `max_latency` (half of it while anything was shed in the last five budgets: a
-// sustained overload, whose tail that level keeps near the budget; a pause of the machine at a
-// lower load is drained by the model). It is decided in its place in the stream, by the fallback
-// filter (shed) or not at all (drop: keep = 0); its decisions say so
+// sustained overload, whose tail that level keeps near the budget). A pause of the machine in a
+// calm (nothing shed for 50 budgets) is ridden out: once the output has stood still with a
+// backlog, or the source has been held up inside push() or late to it, for a quarter of the
+// budget, the backlog is left to the model until it is young again, unless it grows older than
+// the longest hold plus a budget or 15 budgets pass; the graph then has room for 2^19 events,
+// allocated at the start. The events of a pause miss the budget whatever is done; shedding them
+// would only shorten the drain (pipeline/shed_rule.hpp). A shed chunk is decided in its place in
+// the stream, by the fallback filter (shed) or not at all (drop: keep = 0); its decisions say so
 // (Decision::by) and DenoiserCounts counts them. An event's wait counts from its arrival, less
 // the time until the push() that brings it that the caller spent outside push() (a source that
 // delivered late, a thread the machine did not run: lateness that shedding cannot win back);
@@ -81,7 +86,8 @@ struct DenoiserConfig {
   // graph sheds: 32 chunks are 3-4 ms of the model's work, which a pause of the machine for a
   // few ms fills at half the load; 128 (about 14 ms) hold more than a pause builds before the
   // backlog's age sheds, and less than the budget at overload, where a deeper graph is a longer
-  // wait (docs/speed.md, 2026-12-21).
+  // wait (docs/speed.md, 2026-12-21); 2^19 events' worth (at least 128) while a pause is ridden
+  // out. A value set here is the room always, and nothing is allocated ahead for a pause.
   std::size_t chunks_in_flight = 0;
   Overload overload = Overload::block;
   std::chrono::microseconds max_latency{20000};  // shed and drop: from an event's arrival to its decision
