@@ -479,6 +479,9 @@ TEST(Denoiser, UnderShedAPauseInACalmIsRiddenOutAndALongStopIsShed) {
   const std::size_t chunk = c.batch_size * 2;  // two shards
   const std::size_t chunks = 450;
   const auto events = test::crowded_stream(g, chunks * chunk, 61);
+  // Two workers beside the source, as a live program sets it up: the source never helps, so it
+  // goes on pushing (and looking) while the output stands still.
+  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads_for_tbb(c)));
   for (const auto stop : {std::chrono::milliseconds(100), std::chrono::milliseconds(700)}) {
     Denoiser d(model, c);
     std::size_t delivered = 0;
