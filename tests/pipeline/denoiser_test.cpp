@@ -439,16 +439,22 @@ TEST(Denoiser, WithinTheBudgetShedDecidesAsBlockDoes) {
 // Under shed and drop the budget bounds the backlog, and the graph's room only memory: a burst of
 // 64 chunks at once (a pause of the source's host, then its events) is far from the default
 // room there and is left to the model, where a room of 32 chunks, the block policy's, sheds.
-TEST(Denoiser, UnderShedABurstWithinTheBudgetIsLeftToTheModel) {
-  const Geometry g{48, 32};
-  auto model = std::make_shared<const GnnTransformer>(GnnTransformer::random(ModelSpec{}, 2));
+// A live source's denoiser: two threads, two shards, chunks of 128 events, shed.
+DenoiserConfig live_config(const Geometry& g) {
   DenoiserConfig c;
   c.geometry = g;
   c.threads = 2;
   c.batch_size = 64;
+  c.overload = Overload::shed;
+  return c;
+}
+
+TEST(Denoiser, UnderShedABurstWithinTheBudgetIsLeftToTheModel) {
+  const Geometry g{48, 32};
+  auto model = std::make_shared<const GnnTransformer>(GnnTransformer::random(ModelSpec{}, 2));
+  DenoiserConfig c = live_config(g);
   const std::size_t chunk = c.batch_size * 2;  // two shards
   const auto events = test::crowded_stream(g, 64 * chunk, 59);
-  c.overload = Overload::shed;
   c.max_latency = std::chrono::hours(1);
   for (const std::size_t room : {std::size_t{0}, std::size_t{32}}) {
     c.chunks_in_flight = room;
@@ -471,11 +477,7 @@ TEST(Denoiser, UnderShedABurstWithinTheBudgetIsLeftToTheModel) {
 TEST(Denoiser, UnderShedAPauseInACalmIsRiddenOutAndALongStopIsShed) {
   const Geometry g{48, 32};
   auto model = std::make_shared<const GnnTransformer>(GnnTransformer::random(ModelSpec{}, 2));
-  DenoiserConfig c;
-  c.geometry = g;
-  c.threads = 2;
-  c.batch_size = 64;
-  c.overload = Overload::shed;
+  const DenoiserConfig c = live_config(g);
   const std::size_t chunk = c.batch_size * 2;  // two shards
   const std::size_t chunks = 450;
   const auto events = test::crowded_stream(g, chunks * chunk, 61);
