@@ -10,6 +10,7 @@
 #include "bench/shipped_model.hpp"
 
 #include "model/gnn_transformer.hpp"
+#include "stages/adaptive_threshold.hpp"
 #include "stages/graph_builder.hpp"
 #include "stages/noise_rate.hpp"
 #include "stages/pixel_activity.hpp"
@@ -130,6 +131,29 @@ void BM_StreamMeasures(benchmark::State& state) {
   state.SetItemsProcessed(static_cast<std::int64_t>(events.size() * state.iterations()));
 }
 BENCHMARK(BM_StreamMeasures)->Unit(benchmark::kMillisecond);
+
+// The in-order decision at an adaptive operating point, per event: the shipped file's settings,
+// the recording's times, logits from a mixture of noise (around -4) and signal (around +3), a
+// probe every probe_every events.
+void BM_AdaptiveThreshold(benchmark::State& state) {
+  const auto& events = recording();
+  const evd::OperatingPointParams params = evd::bench::shipped_model().spec().operating_point.value_or(evd::OperatingPointParams{});
+  std::vector<float> logits(events.size());
+  std::uint32_t seed = 1;
+  const auto uniform = [&seed] { return static_cast<float>((seed = seed * 1664525u + 1013904223u) >> 8) / 16777216.f; };
+  for (auto& z : logits) z = uniform() < 0.5f ? -4.f + 4.f * (uniform() - 0.5f) : 3.f + 6.f * (uniform() - 0.5f);
+  std::size_t kept = 0;
+  for (auto _ : state) {
+    evd::AdaptiveThreshold threshold(params, 0.2f);
+    for (std::size_t i = 0; i < events.size(); ++i) {
+      kept += threshold.decide(logits[i], events[i].t);
+      if (i % params.probe_every == 0) threshold.probe(-4.f + 4.f * (uniform() - 0.5f), 10.0);
+    }
+  }
+  benchmark::DoNotOptimize(kept);
+  state.SetItemsProcessed(static_cast<std::int64_t>(events.size() * state.iterations()));
+}
+BENCHMARK(BM_AdaptiveThreshold)->Unit(benchmark::kMillisecond);
 
 // Arguments: batch size, and 1 for the shipped model's form (what it reads beside its graph).
 void BM_Inference(benchmark::State& state) {

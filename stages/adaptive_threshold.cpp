@@ -1,11 +1,36 @@
 #include "stages/adaptive_threshold.hpp"
 
+#include <cstring>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
 
+#include "stages/cloned_per_isa.hpp"
+
 namespace evd {
+
+namespace {
+
+// The gain of a cut at each of `n` edges (a multiple of 8): the share of the probes below it,
+// less the share of the events, less what the move costs. Eight lanes at a time, in the widest
+// vectors the CPU has: the divisions were most of the recomputation. Each lane computes what the
+// scalar expression would, in the same order (no multiplication to fuse), so the cut is the same.
+EVD_CLONED_PER_ISA void edge_gains(const double* probes_below, double probes_total, const double* events_below, double events_total, const double* cost,
+                                   double* gain, std::size_t n) {
+  using Lanes = double __attribute__((vector_size(64)));
+  for (std::size_t b = 0; b < n; b += 8) {
+    Lanes p, e, c;
+    std::memcpy(&p, probes_below + b, sizeof p);
+    std::memcpy(&e, events_below + b, sizeof e);
+    std::memcpy(&c, cost + b, sizeof c);
+    const Lanes g = p / probes_total - e / events_total - c;
+    std::memcpy(gain + b, &g, sizeof g);
+  }
+}
+
+}  // namespace
 
 AdaptiveThreshold::AdaptiveThreshold(const OperatingPointParams& params, float fixed_logit)
     : params_(params), fixed_logit_(fixed_logit), cut_(fixed_logit) {
@@ -35,9 +60,9 @@ void AdaptiveThreshold::update(std::int64_t t) {
   since_update_ = 0;
   const double decay = std::exp(-static_cast<double>(t - last_update_t_) / static_cast<double>(params_.horizon_us));
   last_update_t_ = t;
-  // below_*[b]: the weight in the bins below b, summed in bin order (so the last is the total).
-  std::array<double, kBins + 1> below_events, below_probes;
-  below_events[0] = below_probes[0] = 0;
+  // below_*[b]: the weight in the bins below b, summed in bin order (so that below_*[kBins] is
+  // the total); the lanes past it are padding.
+  std::array<double, kPaddedEdges> below_events{}, below_probes{};
   for (std::size_t b = 0; b < kBins; ++b) {
     events_[b] *= decay;
     probes_[b] *= decay;
@@ -48,10 +73,9 @@ void AdaptiveThreshold::update(std::int64_t t) {
   if (probes_seen_ < params_.min_probes || !(events_total > 0) || !(probes_total > 0)) return;
   // The cut at the lower edge of bin b removes bins below b: the share of noise removed, minus
   // the share of all events removed, is what the balanced accuracy grows with; less what the
-  // move from the model's own threshold costs. The gains first, with no dependence between bins
-  // (their divisions overlap; GCC 12 at -O2 does not vectorise the loop), then the first best.
-  std::array<double, kBins + 1> gain;
-  for (std::size_t b = 0; b <= kBins; ++b) gain[b] = below_probes[b] / probes_total - below_events[b] / events_total - shift_cost_[b];
+  // move from the model's own threshold costs. The gains first, then the first best.
+  std::array<double, kPaddedEdges> gain;
+  edge_gains(below_probes.data(), probes_total, below_events.data(), events_total, shift_cost_.data(), gain.data(), kPaddedEdges);
   int best_bin = -1;
   double best = -std::numeric_limits<double>::infinity();
   for (int b = first_allowed_; b <= last_allowed_; ++b)

@@ -77,7 +77,8 @@ class AdaptiveThreshold {
   float fixed_logit_;
   float cut_;
   std::array<double, kBins> events_{}, probes_{};
-  std::array<double, kBins + 1> shift_cost_{};  // per edge: what a cut there pays
+  static constexpr std::size_t kPaddedEdges = kBins + 8;  // the kBins + 1 edges, padded to whole vectors
+  std::array<double, kPaddedEdges> shift_cost_{};  // per edge: what a cut there pays
   int first_allowed_ = 0, last_allowed_ = -1;   // the edges a cut may take (none when last < first)
   std::uint64_t probes_seen_ = 0;
   std::uint32_t since_update_ = 0;

@@ -1,4 +1,5 @@
 #include "stages/support_counts.hpp"
+#include "stages/cloned_per_isa.hpp"
 
 #include <algorithm>
 #include <cstring>
@@ -32,13 +33,6 @@ __attribute__((always_inline)) inline void square_support(const std::int32_t* ce
   within = odd + even;
 }
 
-// ThreadSanitizer instruments the clones' resolver, which the loader runs before the sanitizer's
-// runtime is up (every program crashed before main): its builds keep one copy.
-#if defined(__SANITIZE_THREAD__)
-#define EVD_CLONED_PER_ISA
-#else
-#define EVD_CLONED_PER_ISA __attribute__((target_clones("avx512f", "avx2", "default")))
-#endif
 
 // Each window's count around the grid cell `centre` at time `now` (relative to the base), the
 // first `windows` of them into `out`. Every window's count at once, one lane each (the unused
