@@ -8,11 +8,17 @@ StreamMeter::StreamMeter(const Geometry& geometry, const MeasureSpec& spec) : sp
   if (spec.activity_bin_us > 0) activity_ = std::make_unique<PixelActivity>(geometry, spec.activity_bin_us, spec.activity_floor_us);
 }
 
+// Every vector the meter fills, for n entries: the noise rate also when only the event rate is
+// read (the estimate writes both; measure() lets go of it after).
+void StreamMeter::size_for(EventMeasures& m, std::size_t n) const {
+  if (rate_) m.noise_rate.resize(n);
+  if (rate_ && spec_.event_rate) m.event_rate.resize(n);
+  if (counts_) m.support_counts.resize(n * counts_->windows());
+  if (activity_) m.activity_own.resize(n), m.activity_around.resize(n);
+}
+
 void StreamMeter::make_room(EventMeasures& out, std::size_t n) const {
-  if (rate_) out.noise_rate.resize(n);  // the estimate writes it even when the model does not read it
-  if (rate_ && spec_.event_rate) out.event_rate.resize(n);
-  if (counts_) out.support_counts.resize(n * counts_->windows());
-  if (activity_) out.activity_own.resize(n), out.activity_around.resize(n);
+  size_for(out, n);
   out.clear();
 }
 
@@ -20,28 +26,22 @@ void StreamMeter::measure(std::span<const Event> events, std::span<const Probe> 
   const std::size_t n = events.size(), m = probes.size();
   out.clear();
   probes_out.clear();
+  size_for(out, n);
+  size_for(probes_out, m);
   if (rate_) {
-    // A probe gets the rates the stream had just before the event it precedes.
-    out.noise_rate.resize(n);
-    if (spec_.event_rate) out.event_rate.resize(n);
     rate_->estimate(events, out.noise_rate, out.event_rate);
-    for (const Probe& p : probes) {
-      if (spec_.noise_rate) probes_out.noise_rate.push_back(p.before > 0 ? out.noise_rate[p.before - 1] : noise_rate_before_);
-      if (spec_.event_rate) probes_out.event_rate.push_back(p.before > 0 ? out.event_rate[p.before - 1] : event_rate_before_);
+    // A probe gets the rates the stream had just before the event it precedes.
+    for (std::size_t j = 0; j < m; ++j) {
+      const std::size_t before = probes[j].before;
+      probes_out.noise_rate[j] = before > 0 ? out.noise_rate[before - 1] : noise_rate_before_;
+      if (spec_.event_rate) probes_out.event_rate[j] = before > 0 ? out.event_rate[before - 1] : event_rate_before_;
     }
     if (n > 0) noise_rate_before_ = out.noise_rate.back();
     if (n > 0 && spec_.event_rate) event_rate_before_ = out.event_rate.back();
-    if (!spec_.noise_rate) out.noise_rate.clear();
+    if (!spec_.noise_rate) out.noise_rate.clear(), probes_out.noise_rate.clear();
   }
-  const bool spatial = counts_ || activity_;
-  if (!spatial) return;
+  if (!counts_ && !activity_) return;
   const std::size_t windows = counts_ ? counts_->windows() : 0;
-  out.support_counts.resize(n * windows);
-  probes_out.support_counts.resize(m * windows);
-  if (activity_) {
-    out.activity_own.resize(n), out.activity_around.resize(n);
-    probes_out.activity_own.resize(m), probes_out.activity_around.resize(m);
-  }
   // The events between two probes in one call each; each probe just before the event it precedes.
   std::size_t from = 0;
   for (std::size_t j = 0; j <= m; ++j) {

@@ -31,6 +31,8 @@ class StreamMeter {
   void make_room(EventMeasures& out, std::size_t n) const;
 
  private:
+  void size_for(EventMeasures& m, std::size_t n) const;
+
   MeasureSpec spec_;
   std::unique_ptr<NoiseRateEstimator> rate_;
   std::unique_ptr<SupportCounter> counts_;
