@@ -75,6 +75,9 @@ struct PacedResult {
   std::vector<long> rss_kib;               // once a second
   std::vector<std::uint64_t> shed_so_far;  // shed and dropped, once a second
   std::vector<double> cpu_so_far;          // the process's CPU seconds, once a second
+  // The model's CPU time per event each second (DenoiserCounts::model_cpu_ns_sampled; 0 for a
+  // second with no batch timed): a slower CPU, told apart from more load.
+  std::vector<double> model_ns_per_event;
   // Times a CPU was taken from the whole program (app/cpu_watch.hpp), and how many were watched.
   std::vector<CpuWatch::Gap> cpu_gaps;
   std::size_t cpus_watched = 0;
@@ -96,6 +99,30 @@ std::pair<std::size_t, std::size_t> shedding_seconds_with_cpu_gaps(const PacedRe
   return {shedding, with_gap};
 }
 
+// The seconds in which the model's CPU time per event was more than `factor` times the run's
+// median (the host slowed the CPU), and how many of the seconds with shedding had one at that
+// second or the one before (as for the CPU gaps).
+struct SlowSeconds {
+  double median_ns = 0;
+  std::size_t slow = 0, shedding_beside_slow = 0;
+};
+SlowSeconds slow_model_seconds(const PacedResult& r, double factor) {
+  SlowSeconds out;
+  std::vector<double> measured;
+  for (double ns : r.model_ns_per_event)
+    if (ns > 0) measured.push_back(ns);
+  if (measured.empty()) return out;
+  std::nth_element(measured.begin(), measured.begin() + static_cast<long>(measured.size() / 2), measured.end());
+  out.median_ns = measured[measured.size() / 2];
+  const auto slow_at = [&](std::size_t k) { return k < r.model_ns_per_event.size() && r.model_ns_per_event[k] > factor * out.median_ns; };
+  for (std::size_t k = 0; k < r.model_ns_per_event.size(); ++k) out.slow += slow_at(k);
+  for (std::size_t k = 0; k < r.shed_so_far.size(); ++k) {
+    const std::uint64_t before = r.shed_so_far[k], after = k + 1 < r.shed_so_far.size() ? r.shed_so_far[k + 1] : r.shed + r.dropped;
+    if (after > before) out.shedding_beside_slow += slow_at(k) || (k > 0 && slow_at(k - 1));
+  }
+  return out;
+}
+
 // Events arrive at `rate` per second: the recording looped (its own times, shifted a period per
 // loop), a slice (about a millisecond's worth) pushed when its last event is due, with that due
 // time as its arrival, so that a pipeline that falls behind shows it in the latency. Between slices the
@@ -113,6 +140,7 @@ PacedResult paced_run(Denoiser& denoiser, const EventChunk& recording, std::int6
   CpuWatch watch(cpu_gap_ms);
   const auto start = clock::now();
   auto next_sample = start;
+  DenoiserCounts last_sample;
   for (;;) {
     const auto now = clock::now();
     const double elapsed = std::chrono::duration<double>(now - start).count();
@@ -122,6 +150,11 @@ PacedResult paced_run(Denoiser& denoiser, const EventChunk& recording, std::int6
       const DenoiserCounts c = denoiser.counts();
       r.shed_so_far.push_back(c.shed + c.dropped);
       r.cpu_so_far.push_back(cpu_seconds());
+      if (r.shed_so_far.size() > 1) {
+        const std::uint64_t events = c.model_events_sampled - last_sample.model_events_sampled;
+        r.model_ns_per_event.push_back(events ? static_cast<double>(c.model_cpu_ns_sampled - last_sample.model_cpu_ns_sampled) / static_cast<double>(events) : 0);
+      }
+      last_sample = c;
       next_sample += std::chrono::seconds(1);
     }
     // Slices of a 1024th of a second (at least 64 events), each handed on when its last event is
@@ -317,6 +350,8 @@ Runner add_bench_command(CLI::App& app) {
       nlohmann::json out = {{"input", a->in}, {"capacity_events_per_s", capacity}, {"overload", policy},
                             {"max_latency_ms", flags.max_latency_ms}, {"threads", flags.threads}, {"memory", memory},
                             {"paced", nlohmann::json::array()}};
+      std::vector<std::string> slow_lines;
+      constexpr double kSlowFactor = 1.5;
       for (std::size_t k = 0; k < rates.size() && !stop_requested(); ++k) {
         const auto made = flags.make(geometry, model);
         PacedResult r = paced_run(*made, recording, period, rates[k], a->seconds, a->pacer == "spin", cpu_gap_ms);
@@ -330,6 +365,7 @@ Runner add_bench_command(CLI::App& app) {
         double largest_gap_ms = 0;
         for (const auto& g : r.cpu_gaps) largest_gap_ms = std::max(largest_gap_ms, g.ms);
         const auto [shedding, shedding_with_gap] = shedding_seconds_with_cpu_gaps(r);
+        const SlowSeconds slow = slow_model_seconds(r, kSlowFactor);
         std::printf("| %s | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %llu | %llu | %llu | %.1f | %.0f-%.0f | %zu, %.1f (%zu CPUs watched) | %zu, %zu |\n",
                     r.label.c_str(), rates[k] / 1e6, r.achieved_rate / 1e6, ms(0.5), ms(0.99), ms(0.999), static_cast<double>(r.latency.max_ns()) / 1e6,
                     static_cast<unsigned long long>(r.shed), static_cast<unsigned long long>(r.dropped),
@@ -343,8 +379,17 @@ Runner add_bench_command(CLI::App& app) {
                                 {"latency_max_ms", static_cast<double>(r.latency.max_ns()) / 1e6}, {"shed", r.shed}, {"dropped", r.dropped},
                                 {"late_slices", r.late_slices}, {"latest_push_ms", r.max_late_ms}, {"rss_kib_per_second", r.rss_kib}, {"shed_and_dropped_by_second", r.shed_so_far}, {"cpu_seconds_by_second", r.cpu_so_far},
                                 {"cpus_watched", r.cpus_watched}, {"cpu_gaps", gaps}, {"seconds_shedding", shedding},
-                                {"seconds_shedding_with_cpu_gap", shedding_with_gap}});
+                                {"seconds_shedding_with_cpu_gap", shedding_with_gap}, {"model_cpu_ns_per_event_by_second", r.model_ns_per_event},
+                                {"model_cpu_ns_per_event_median", slow.median_ns}, {"seconds_model_slow", slow.slow},
+                                {"seconds_shedding_with_model_slow", slow.shedding_beside_slow}});
+        slow_lines.push_back(r.label + ": the model's CPU time per event " + std::to_string(static_cast<int>(slow.median_ns + 0.5)) + " ns (median second); " +
+                             std::to_string(slow.slow) + " seconds above " + std::to_string(kSlowFactor).substr(0, 3) + "x that, beside " +
+                             std::to_string(slow.shedding_beside_slow) + " of the " + std::to_string(shedding) + " seconds with shedding");
         runs.push_back(std::move(r));
+      }
+      if (flags.filter.empty()) {
+        std::printf("\n");
+        for (const auto& line : slow_lines) std::printf("%s\n", line.c_str());
       }
       const std::string decider = flags.filter.empty() ? "model " + std::filesystem::path(flags.model_path()).filename().string()
                                                        : "filter " + flags.filter;

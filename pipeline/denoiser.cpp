@@ -18,6 +18,7 @@
 #include <optional>
 #include <map>
 #include <condition_variable>
+#include <ctime>
 #include <mutex>
 #include <stop_token>
 #include <thread>
@@ -46,6 +47,12 @@ bool caller_beside_workers(const DenoiserConfig& c) { return c.overload != Overl
 
 std::int64_t now_ns() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+// The calling thread's CPU time (POSIX: the time it ran, not the time it waited).
+std::int64_t thread_cpu_ns() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
 }
 // The graph's room, in events, while a pause of the machine is ridden out (pipeline/shed_rule.hpp):
 // the backlog of a pause of about 100 ms at half of two cores' capacity (about 250,000 events),
@@ -141,6 +148,10 @@ struct Denoiser::Impl {
   // through one token (used serially, by the serial node) to keep the input order.
   moodycamel::ProducerToken deliver_token{decisions};
   std::atomic<std::uint64_t> kept{0}, removed{0}, delivered{0};
+  // The forward pass's CPU time on one batch in kTimeOneBatchIn (a clock read costs about what
+  // scoring a few events does).
+  static constexpr std::uint64_t kTimeOneBatchIn = 8;
+  std::atomic<std::uint64_t> batches_scored{0}, model_cpu_ns_sampled{0}, model_events_sampled{0};
   std::atomic<bool> recording{false};
   std::mutex latency_mutex;
   LatencyHistogram latencies;
@@ -207,7 +218,13 @@ struct Denoiser::Impl {
           for (auto& batch : part->batches) {
             p.resize(batch.graphs.size);
             // At an adaptive operating point the in-order node decides from the logits.
+            const bool timed = batches_scored.fetch_add(1, std::memory_order_relaxed) % kTimeOneBatchIn == 0;
+            const std::int64_t cpu_from = timed ? thread_cpu_ns() : 0;
             model->score(batch.graphs, p.data(), nullptr, adaptive != nullptr);
+            if (timed) {
+              model_cpu_ns_sampled.fetch_add(static_cast<std::uint64_t>(thread_cpu_ns() - cpu_from), std::memory_order_relaxed);
+              model_events_sampled.fetch_add(batch.graphs.size, std::memory_order_relaxed);
+            }
             for (std::size_t j = 0; j < batch.index.size(); ++j) {
               const std::uint32_t at = batch.index[j];
               if (at & ShardBatches::kProbe) {
@@ -563,6 +580,8 @@ DenoiserCounts Denoiser::counts() const {
   c.clamped = impl_->clamped;
   c.shed = impl_->shed;
   c.dropped = impl_->dropped;
+  c.model_cpu_ns_sampled = impl_->model_cpu_ns_sampled.load(std::memory_order_relaxed);
+  c.model_events_sampled = impl_->model_events_sampled.load(std::memory_order_relaxed);
   return c;
 }
 

@@ -635,6 +635,28 @@ TEST(Denoiser, RecordsOneLatencyPerEventOnlyWhileAsked) {
   }
 }
 
+// The model's CPU time is timed on one batch in eight: over a stream of many batches some are
+// timed, never more events than were scored, and they took time.
+TEST(Denoiser, SamplesTheModelsCpuTimePerEvent) {
+  const Geometry g{30, 30};
+  auto model = std::make_shared<const GnnTransformer>(GnnTransformer::random(ModelSpec{}, 4));
+  const auto events = test::crowded_stream(g, 4000, 5);
+  for (const auto& [mode, batch] : {std::pair{Mode::batch, std::size_t{64}}, std::pair{Mode::sequential, std::size_t{1}}}) {
+    DenoiserConfig c;
+    c.geometry = g;
+    c.mode = mode;
+    c.threads = mode == Mode::batch ? 2 : 1;
+    c.batch_size = batch;
+    Denoiser d(model, c);
+    d.push(events);
+    d.flush();
+    const DenoiserCounts counts = d.counts();
+    EXPECT_GT(counts.model_events_sampled, 0u) << "mode " << static_cast<int>(mode);
+    EXPECT_LT(counts.model_events_sampled, events.size() / 4);  // one batch in eight, give or take the batches' sizes
+    EXPECT_GT(counts.model_cpu_ns_sampled, 0u);
+  }
+}
+
 TEST(Denoiser, OneShotProcessWritesTheKeptEvents) {
   const Geometry g{30, 30};
   auto model = std::make_shared<const GnnTransformer>(GnnTransformer::random(ModelSpec{}, 6));
