@@ -83,6 +83,12 @@ struct PacedResult {
   std::size_t cpus_watched = 0;
 };
 
+// Whether anything was shed or dropped in second k of the run.
+bool sheds_in_second(const PacedResult& r, std::size_t k) {
+  const std::uint64_t before = r.shed_so_far[k], after = k + 1 < r.shed_so_far.size() ? r.shed_so_far[k + 1] : r.shed + r.dropped;
+  return after > before;
+}
+
 // The seconds of a run in which something was shed or dropped, and how many of them had a CPU
 // gap (the machine's stall) overlapping that second or the one before it (chunks shed once the
 // oldest undecided one is half to three quarters of the budget old, which can be a budget after
@@ -90,8 +96,7 @@ struct PacedResult {
 std::pair<std::size_t, std::size_t> shedding_seconds_with_cpu_gaps(const PacedResult& r) {
   std::size_t shedding = 0, with_gap = 0;
   for (std::size_t k = 0; k < r.shed_so_far.size(); ++k) {
-    const std::uint64_t before = r.shed_so_far[k], after = k + 1 < r.shed_so_far.size() ? r.shed_so_far[k + 1] : r.shed + r.dropped;
-    if (after <= before) continue;
+    if (!sheds_in_second(r, k)) continue;
     ++shedding;
     const double from = static_cast<double>(k) - 1, to = static_cast<double>(k) + 1;
     with_gap += std::any_of(r.cpu_gaps.begin(), r.cpu_gaps.end(), [&](const CpuWatch::Gap& g) { return g.end_s >= from && g.end_s - g.ms / 1e3 <= to; });
@@ -116,10 +121,8 @@ SlowSeconds slow_model_seconds(const PacedResult& r, double factor) {
   out.median_ns = measured[measured.size() / 2];
   const auto slow_at = [&](std::size_t k) { return k < r.model_ns_per_event.size() && r.model_ns_per_event[k] > factor * out.median_ns; };
   for (std::size_t k = 0; k < r.model_ns_per_event.size(); ++k) out.slow += slow_at(k);
-  for (std::size_t k = 0; k < r.shed_so_far.size(); ++k) {
-    const std::uint64_t before = r.shed_so_far[k], after = k + 1 < r.shed_so_far.size() ? r.shed_so_far[k + 1] : r.shed + r.dropped;
-    if (after > before) out.shedding_beside_slow += slow_at(k) || (k > 0 && slow_at(k - 1));
-  }
+  for (std::size_t k = 0; k < r.shed_so_far.size(); ++k)
+    if (sheds_in_second(r, k)) out.shedding_beside_slow += slow_at(k) || (k > 0 && slow_at(k - 1));
   return out;
 }
 
