@@ -148,10 +148,11 @@ struct Denoiser::Impl {
   // through one token (used serially, by the serial node) to keep the input order.
   moodycamel::ProducerToken deliver_token{decisions};
   std::atomic<std::uint64_t> kept{0}, removed{0}, delivered{0};
-  // The forward pass's CPU time on one batch in kTimeOneBatchIn (a clock read costs about what
-  // scoring a few events does).
-  static constexpr std::uint64_t kTimeOneBatchIn = 8;
-  std::atomic<std::uint64_t> batches_scored{0}, model_cpu_ns_sampled{0}, model_events_sampled{0};
+  // The forward pass's CPU time on the batch that holds every kTimeEvery-th event: the thread's
+  // CPU clock is a system call on this VM (about 2.5 us), which in sequential mode, timed per
+  // batch, would have been an event's whole latency.
+  static constexpr std::uint64_t kTimeEvery = 2048;
+  std::atomic<std::uint64_t> events_scored{0}, model_cpu_ns_sampled{0}, model_events_sampled{0};
   std::atomic<bool> recording{false};
   std::mutex latency_mutex;
   LatencyHistogram latencies;
@@ -218,7 +219,9 @@ struct Denoiser::Impl {
           for (auto& batch : part->batches) {
             p.resize(batch.graphs.size);
             // At an adaptive operating point the in-order node decides from the logits.
-            const bool timed = batches_scored.fetch_add(1, std::memory_order_relaxed) % kTimeOneBatchIn == 0;
+            // Timed: the batch that holds every kTimeEvery-th event scored.
+            const std::uint64_t before = events_scored.fetch_add(batch.graphs.size, std::memory_order_relaxed);
+            const bool timed = before % kTimeEvery == 0 || before / kTimeEvery != (before + batch.graphs.size - 1) / kTimeEvery;
             const std::int64_t cpu_from = timed ? thread_cpu_ns() : 0;
             model->score(batch.graphs, p.data(), nullptr, adaptive != nullptr);
             if (timed) {

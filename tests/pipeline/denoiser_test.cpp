@@ -635,8 +635,8 @@ TEST(Denoiser, RecordsOneLatencyPerEventOnlyWhileAsked) {
   }
 }
 
-// The model's CPU time is timed on one batch in eight: over a stream of many batches some are
-// timed, never more events than were scored, and they took time.
+// The model's CPU time is timed on the batch that holds every 2048th event: over 4000 events the
+// first and the one with event 2048, in either mode, and they took time.
 TEST(Denoiser, SamplesTheModelsCpuTimePerEvent) {
   const Geometry g{30, 30};
   auto model = std::make_shared<const GnnTransformer>(GnnTransformer::random(ModelSpec{}, 4));
@@ -651,8 +651,9 @@ TEST(Denoiser, SamplesTheModelsCpuTimePerEvent) {
     d.push(events);
     d.flush();
     const DenoiserCounts counts = d.counts();
-    EXPECT_GT(counts.model_events_sampled, 0u) << "mode " << static_cast<int>(mode);
-    EXPECT_LT(counts.model_events_sampled, events.size() / 4);  // one batch in eight, give or take the batches' sizes
+    // Two batches timed (the shards' batches can be partial): at least an event each, at most whole.
+    EXPECT_GE(counts.model_events_sampled, 2u) << "mode " << static_cast<int>(mode);
+    EXPECT_LE(counts.model_events_sampled, 2 * batch);
     EXPECT_GT(counts.model_cpu_ns_sampled, 0u);
   }
 }

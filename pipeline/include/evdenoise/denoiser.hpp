@@ -97,7 +97,7 @@ struct DenoiserConfig {
 struct DenoiserCounts {
   std::uint64_t in = 0, kept = 0, removed = 0, invalid = 0, clamped = 0;
   std::uint64_t shed = 0, dropped = 0;  // valid events decided by the fallback, or dropped, under overload
-  // The model's forward pass on a sample of its batches (one in eight): their thread CPU time and
+  // The model's forward pass on a sample of its batches (the one that holds every 2048th event scored): their thread CPU time and
   // their events. What an event costs the CPU, apart from waits and from the other threads: on a
   // shared host it rises when the host slows the CPU, where more load leaves it as it is.
   std::uint64_t model_cpu_ns_sampled = 0, model_events_sampled = 0;
