@@ -81,6 +81,9 @@ struct PacedResult {
   // Times a CPU was taken from the whole program (app/cpu_watch.hpp), and how many were watched.
   std::vector<CpuWatch::Gap> cpu_gaps;
   std::size_t cpus_watched = 0;
+  // The runs of shedding, and why each began (Denoiser::shed_episodes()).
+  std::vector<ShedEpisode> episodes;
+  std::uint64_t episode_count = 0;
 };
 
 // Whether anything was shed or dropped in second k of the run.
@@ -197,6 +200,8 @@ PacedResult paced_run(Denoiser& denoiser, const EventChunk& recording, std::int6
   if (c.kept + c.removed != pushed) throw std::runtime_error("bench: " + std::to_string(pushed) + " events in, " + std::to_string(c.kept + c.removed) + " decided");
   r.shed = c.shed;
   r.dropped = c.dropped;
+  r.episodes = denoiser.shed_episodes();
+  r.episode_count = denoiser.shed_episode_count();
   return r;
 }
 
@@ -353,7 +358,7 @@ Runner add_bench_command(CLI::App& app) {
       nlohmann::json out = {{"input", a->in}, {"capacity_events_per_s", capacity}, {"overload", policy},
                             {"max_latency_ms", flags.max_latency_ms}, {"threads", flags.threads}, {"memory", memory},
                             {"paced", nlohmann::json::array()}};
-      std::vector<std::string> slow_lines;
+      std::vector<std::string> notes;
       constexpr double kSlowFactor = 1.5;
       for (std::size_t k = 0; k < rates.size() && !stop_requested(); ++k) {
         const auto made = flags.make(geometry, model);
@@ -374,6 +379,16 @@ Runner add_bench_command(CLI::App& app) {
                     static_cast<unsigned long long>(r.shed), static_cast<unsigned long long>(r.dropped),
                     static_cast<unsigned long long>(r.late_slices), r.max_late_ms, lo_mib, hi_mib, r.cpu_gaps.size(), largest_gap_ms, r.cpus_watched,
                     shedding, shedding_with_gap);
+        nlohmann::json episodes = nlohmann::json::array();
+        static constexpr const char* ride_end_names[] = {"", "drained", "too old", "too long"};
+        for (const ShedEpisode& e : r.episodes)
+          episodes.push_back({{"at_s", static_cast<double>(e.at_ns) / 1e9}, {"first_event", e.first_event}, {"events", e.events}, {"chunks", e.chunks},
+                              {"cause", e.cause == ShedEpisode::Cause::graph_full ? "graph full" : "waited past the level"}, {"calm", e.calm},
+                              {"level_ms", static_cast<double>(e.level_ns) / 1e6}, {"oldest_waited_ms", static_cast<double>(e.oldest_waited_ns) / 1e6},
+                              {"recent_hold_ms", static_cast<double>(e.recent_hold_ns) / 1e6}, {"chunks_in_graph", e.chunks_in_graph},
+                              {"chunk_room", e.chunk_room}, {"ride_ended", ride_end_names[static_cast<int>(e.ride_ended)]}, {"line", describe(e)}});
+        for (std::size_t i = 0; i < std::min<std::size_t>(r.episodes.size(), 5); ++i) notes.push_back(r.label + ": shed " + describe(r.episodes[i]));
+        if (r.episode_count > 5) notes.push_back(r.label + ": " + std::to_string(r.episode_count) + " runs of shedding in all (the JSON holds the first " + std::to_string(r.episodes.size()) + ")");
         nlohmann::json gaps = nlohmann::json::array();
         for (const auto& g : r.cpu_gaps) gaps.push_back({{"cpu", g.cpu}, {"end_s", g.end_s}, {"ms", g.ms}});
         std::fflush(stdout);
@@ -384,16 +399,16 @@ Runner add_bench_command(CLI::App& app) {
                                 {"cpus_watched", r.cpus_watched}, {"cpu_gaps", gaps}, {"seconds_shedding", shedding},
                                 {"seconds_shedding_with_cpu_gap", shedding_with_gap}, {"model_cpu_ns_per_event_by_second", r.model_ns_per_event},
                                 {"model_cpu_ns_per_event_median", slow.median_ns}, {"seconds_model_slow", slow.slow},
-                                {"seconds_shedding_with_model_slow", slow.shedding_beside_slow}});
-        slow_lines.push_back(r.label + ": the model's CPU time per event " + std::to_string(static_cast<int>(slow.median_ns + 0.5)) + " ns (median second); " +
+                                {"seconds_shedding_with_model_slow", slow.shedding_beside_slow},
+                                {"shed_episode_count", r.episode_count}, {"shed_episodes", episodes}});
+        if (flags.filter.empty())
+          notes.push_back(r.label + ": the model's CPU time per event " + std::to_string(static_cast<int>(slow.median_ns + 0.5)) + " ns (median second); " +
                              std::to_string(slow.slow) + " seconds above " + std::to_string(kSlowFactor).substr(0, 3) + "x that, beside " +
                              std::to_string(slow.shedding_beside_slow) + " of the " + std::to_string(shedding) + " seconds with shedding");
         runs.push_back(std::move(r));
       }
-      if (flags.filter.empty()) {
-        std::printf("\n");
-        for (const auto& line : slow_lines) std::printf("%s\n", line.c_str());
-      }
+      if (!notes.empty()) std::printf("\n");
+      for (const auto& line : notes) std::printf("%s\n", line.c_str());
       const std::string decider = flags.filter.empty() ? "model " + std::filesystem::path(flags.model_path()).filename().string()
                                                        : "filter " + flags.filter;
       write_latency_png(a->histogram, runs,

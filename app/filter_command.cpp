@@ -161,6 +161,9 @@ Runner add_filter_command(CLI::App& app) {
                    denoiser->config().overload == Overload::shed ? "shed" : "drop", a->denoiser.max_latency_ms,
                    static_cast<unsigned long long>(c.shed), denoiser->config().fallback.c_str(),
                    static_cast<unsigned long long>(c.dropped));
+    if (overload_policy && denoiser->shed_episode_count() > 0)
+      std::fprintf(report, "shed runs   %llu; the first %s\n", static_cast<unsigned long long>(denoiser->shed_episode_count()),
+                   describe(denoiser->shed_episodes().front()).c_str());
     if (reader->has_labels()) {
       const Measures m = measures(confusion);
       std::fprintf(report, "labels      TP %llu  FP %llu  TN %llu  FN %llu: accuracy %s, signal kept (TPR) %s, noise removed (TNR) %s\n",

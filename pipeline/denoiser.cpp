@@ -19,6 +19,8 @@
 #include <map>
 #include <condition_variable>
 #include <ctime>
+#include <iomanip>
+#include <sstream>
 #include <mutex>
 #include <stop_token>
 #include <thread>
@@ -139,6 +141,20 @@ struct Denoiser::Impl {
   // producer last looked (a stop it did not see while it lasted: its own thread's).
   std::atomic<std::int64_t> last_delivered_ns{0}, output_gap_ns{0};
   std::int64_t pending_budget_from_ns = 0;
+  // What the producer saw when it last asked whether to shed, for the ShedEpisode a relieved
+  // chunk may begin; the runs of shedding so far.
+  struct Look {
+    bool full = false;
+    std::int64_t at_ns = 0, age_ns = 0;
+    std::size_t in_flight = 0, room = 0;
+  } last_look;
+  std::int64_t first_push_ns = -1;
+  struct {
+    std::int64_t ns = 0, at_ns = 0;
+  } recent_hold;  // the longest hold-up seen within about the last second
+  std::vector<ShedEpisode> episodes;
+  std::uint64_t episode_count = 0;
+  bool episode_open = false;
   // Written by submit() (the producer's or the deadline watch's), read by counts() at any time.
   std::atomic<std::uint64_t> shed{0}, dropped{0};
 
@@ -354,10 +370,54 @@ struct Denoiser::Impl {
     // source the machine stops there (or a deadline watch it stops while holding the lock) holds
     // its chunk as a stopped worker does.
     const std::int64_t in_push = push_entered_ns > 0 ? now - push_entered_ns : 0;
-    shed_rule.held_up(std::max(in_push, output_still), now);
-    const bool over = in_flight >= limit() || shed_rule.sheds(age, now);
+    note_hold(std::max(in_push, output_still), now);
+    last_look = {in_flight >= limit(), now, age, in_flight, limit()};
+    const bool over = last_look.full || shed_rule.sheds(age, now);
     if (over) shed_rule.shed_at(now);
     return over;
+  }
+  void note_hold(std::int64_t for_ns, std::int64_t now) {
+    shed_rule.held_up(for_ns, now);
+    if (for_ns >= recent_hold.ns || now - recent_hold.at_ns > 1'000'000'000) recent_hold = {for_ns, now};
+  }
+  // A relieved chunk begins a run of shedding or extends the open one; a chunk left to the model ends it.
+  void count_episode(const WorkChunk& c, bool relieved) {
+    if (!relieved) {
+      episode_open = false;
+      return;
+    }
+    if (!episode_open) {
+      episode_open = true;
+      if (episode_count++ < Denoiser::kShedEpisodesKept) episodes.push_back(begin_episode(c));
+    }
+    if (episode_count > episodes.size()) return;  // a run beyond those kept
+    ShedEpisode& e = episodes.back();
+    ++e.chunks;
+    for (const Decision& d : c.decisions) e.events += d.valid;
+  }
+  ShedEpisode begin_episode(const WorkChunk& c) const {
+    ShedEpisode e;
+    if (last_look.full) {
+      e.cause = ShedEpisode::Cause::graph_full;
+    } else {
+      const ShedRule::Verdict& v = shed_rule.last_verdict();
+      using End = ShedEpisode::RideEnd;
+      switch (v.ride_ended) {
+        case ShedRule::RideEnd::none: e.ride_ended = End::none; break;
+        case ShedRule::RideEnd::drained: e.ride_ended = End::drained; break;
+        case ShedRule::RideEnd::too_old: e.ride_ended = End::too_old; break;
+        case ShedRule::RideEnd::too_long: e.ride_ended = End::too_long; break;
+      }
+      e.calm = v.calm;
+      e.level_ns = v.level_ns;
+    }
+    e.first_event = c.first_event;
+    e.at_ns = last_look.at_ns - first_push_ns;
+    e.oldest_waited_ns = last_look.age_ns;
+    e.recent_hold_ns = recent_hold.ns;
+    e.chunks_in_graph = static_cast<std::uint32_t>(last_look.in_flight);
+    e.chunk_room = static_cast<std::uint32_t>(last_look.room);
+    return e;
   }
 
   // Decides the chunk without the model and sends it to the output, in its place.
@@ -389,6 +449,7 @@ struct Denoiser::Impl {
     pending.reset();
     if (config.overload != Overload::block && config.mode == Mode::batch && workers > 0) {
       const bool relieved = overloaded();
+      count_episode(*c, relieved);
       if (fallback) {
         if (relieved) {
           fallback->decide(c->events, c->decisions);
@@ -472,7 +533,10 @@ struct Denoiser::Impl {
       }
     } record_call{*this, entered_call, budgeted};
     // A source that comes late, its thread stopped outside push(), brings the pause's events at once.
-    if (budgeted) shed_rule.held_up(budget_from - arrived_ns, entered_call);
+    if (budgeted) {
+      if (first_push_ns < 0) first_push_ns = entered_call;
+      note_hold(budget_from - arrived_ns, entered_call);
+    }
     const std::size_t chunk_size = events_per_chunk();
     const bool timing = recording;
     // Events handed over together enter the pipeline together; those after a submit() (which
@@ -588,6 +652,35 @@ DenoiserCounts Denoiser::counts() const {
   return c;
 }
 
+std::string describe(const ShedEpisode& e) {
+  std::ostringstream out;
+  out << std::fixed << std::setprecision(1);
+  const auto ms = [](std::int64_t ns) { return static_cast<double>(ns) / 1e6; };
+  out << "at " << std::setprecision(2) << static_cast<double>(e.at_ns) / 1e9 << std::setprecision(1) << " s, " << e.events << " events (from event "
+      << e.first_event << "): ";
+  if (e.cause == ShedEpisode::Cause::graph_full) {
+    out << "the graph was full (" << e.chunks_in_graph << " of " << e.chunk_room << " chunks; the oldest undecided had waited " << ms(e.oldest_waited_ns) << " ms)";
+  } else {
+    out << "the oldest undecided chunk had waited " << ms(e.oldest_waited_ns) << " ms, past the " << (e.calm ? "calm's " : "") << "level of "
+        << ms(e.level_ns) << " ms";
+    if (e.ride_ended == ShedEpisode::RideEnd::too_old) out << ", as a ride-out of a pause ended (the backlog grew older than its hold plus a budget)";
+    if (e.ride_ended == ShedEpisode::RideEnd::too_long) out << ", as a ride-out of a pause ended (15 budgets)";
+    if (e.ride_ended == ShedEpisode::RideEnd::drained) out << ", just after a ride-out of a pause";
+    out << "; " << e.chunks_in_graph << " of " << e.chunk_room << " chunks in the graph";
+  }
+  out << "; the longest hold-up lately " << ms(e.recent_hold_ns) << " ms";
+  return out.str();
+}
+
+// Copies under the producer's lock: the deadline watch may submit (and shed) while the producer asks.
+std::vector<ShedEpisode> Denoiser::shed_episodes() const {
+  std::lock_guard lock(impl_->producer);
+  return impl_->episodes;
+}
+std::uint64_t Denoiser::shed_episode_count() const {
+  std::lock_guard lock(impl_->producer);
+  return impl_->episode_count;
+}
 const DenoiserConfig& Denoiser::config() const { return impl_->config; }
 void Denoiser::record_latency(bool on) { impl_->recording = on; }
 LatencyHistogram Denoiser::take_latencies() {

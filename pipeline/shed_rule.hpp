@@ -60,18 +60,31 @@ class ShedRule {
   // Whether a backlog whose oldest undecided chunk has waited `age_ns` is shed at `now_ns`.
   bool sheds(std::int64_t age_ns, std::int64_t now_ns) {
     seen(now_ns);
+    last_ = {};
     if (riding_out_) {
       // Drained: young again, a budget on at least (a late source's burst comes after the pause
       // is seen, while the backlog is still young).
       const bool drained = age_ns <= budget_ns_ / 4 && now_ns - ride_began_ns_ >= budget_ns_;
       const std::int64_t age_limit = std::min(kRideOutBudgets * budget_ns_, longest_hold_ns_ + budget_ns_);
-      if (drained || age_ns > age_limit || now_ns - ride_began_ns_ > kRideOutBudgets * budget_ns_) riding_out_ = false;
-      else return false;
+      const bool too_old = age_ns > age_limit, too_long = now_ns - ride_began_ns_ > kRideOutBudgets * budget_ns_;
+      if (!drained && !too_old && !too_long) return false;
+      riding_out_ = false;
+      last_.ride_ended = too_old ? RideEnd::too_old : too_long ? RideEnd::too_long : RideEnd::drained;
     }
-    if (calm(now_ns)) return age_ns > budget_ns_;
+    last_.calm = calm(now_ns);
     const bool shedding_lately = now_ns - last_shed_ns_ <= kMemoryInBudgets * budget_ns_;
-    return age_ns > (shedding_lately ? budget_ns_ / 2 : budget_ns_ / 4 * 3);
+    last_.level_ns = last_.calm ? budget_ns_ : shedding_lately ? budget_ns_ / 2 : budget_ns_ / 4 * 3;
+    return age_ns > last_.level_ns;
   }
+  // What the last sheds() compared: the level the age was held to (0 while a pause was ridden
+  // out), whether it was a calm's, and whether a ride ended in that call and why.
+  enum class RideEnd : std::uint8_t { none, drained, too_old, too_long };
+  struct Verdict {
+    std::int64_t level_ns = 0;
+    bool calm = false;
+    RideEnd ride_ended = RideEnd::none;
+  };
+  const Verdict& last_verdict() const { return last_; }
   // Something was shed at `now_ns` (by this rule or for any other reason, such as a full graph).
   void shed_at(std::int64_t now_ns) { last_shed_ns_ = now_ns; }
 
@@ -92,6 +105,7 @@ class ShedRule {
   std::int64_t first_seen_ns_ = kNever;
   bool riding_out_ = false;
   std::int64_t ride_began_ns_ = 0, longest_hold_ns_ = 0;
+  Verdict last_;
 };
 
 }  // namespace evd

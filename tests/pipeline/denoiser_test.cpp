@@ -413,6 +413,26 @@ TEST(Denoiser, UnderOverloadShedAndDropDecideWhatWouldMissTheBudgetAndCountIt) {
     EXPECT_EQ(counts.kept + counts.removed, events.size());
     EXPECT_EQ(shed > 0, policy == Overload::shed);
     EXPECT_EQ(dropped > 0, policy == Overload::drop);
+    // Each run of events the model did not decide is one episode, with its first event and its
+    // length; a full graph began it or a wait past the level did, and says which.
+    std::vector<std::pair<std::uint64_t, std::uint64_t>> runs;  // first event, events
+    for (std::size_t i = 0; i < events.size(); ++i) {
+      if (decided[i].by == kByDenoiser) continue;
+      if (i == 0 || decided[i - 1].by == kByDenoiser) runs.push_back({i, 0});
+      ++runs.back().second;
+    }
+    ASSERT_EQ(d.shed_episode_count(), runs.size());
+    const std::vector<ShedEpisode> episodes = d.shed_episodes();
+    ASSERT_EQ(episodes.size(), std::min(runs.size(), Denoiser::kShedEpisodesKept));
+    for (std::size_t k = 0; k < episodes.size(); ++k) {
+      EXPECT_EQ(episodes[k].first_event, runs[k].first) << "episode " << k;
+      EXPECT_EQ(episodes[k].events, runs[k].second) << "episode " << k;
+      if (k > 0) {
+        EXPECT_GE(episodes[k].at_ns, episodes[k - 1].at_ns);
+      }
+      const bool full = episodes[k].cause == ShedEpisode::Cause::graph_full;
+      EXPECT_TRUE(full ? episodes[k].chunks_in_graph >= episodes[k].chunk_room : episodes[k].oldest_waited_ns > episodes[k].level_ns) << describe(episodes[k]);
+    }
   }
 }
 

@@ -87,6 +87,30 @@ TEST(ShedRule, ARideEndsWhenTheBacklogOutgrowsTheHoldByABudget) {
   EXPECT_FALSE(rule.sheds(28 * kMs, 2020 * kMs));
   EXPECT_TRUE(rule.sheds(28 * kMs + 1, 2021 * kMs));
   EXPECT_FALSE(rule.riding_out());
+  // The verdict says why: the ride ended on age, and a calm's level applied after it.
+  EXPECT_EQ(rule.last_verdict().ride_ended, ShedRule::RideEnd::too_old);
+  EXPECT_TRUE(rule.last_verdict().calm);
+  EXPECT_EQ(rule.last_verdict().level_ns, 20 * kMs);
+}
+
+TEST(ShedRule, TheVerdictNamesTheLevelItApplied) {
+  ShedRule rule(20 * kMs);
+  EXPECT_FALSE(rule.sheds(0, 0));
+  EXPECT_FALSE(rule.last_verdict().calm);
+  EXPECT_EQ(rule.last_verdict().level_ns, 15 * kMs);
+  EXPECT_EQ(rule.last_verdict().ride_ended, ShedRule::RideEnd::none);
+  rule.shed_at(10 * kMs);
+  EXPECT_TRUE(rule.sheds(11 * kMs, 20 * kMs));
+  EXPECT_EQ(rule.last_verdict().level_ns, 10 * kMs);
+  // While a pause is ridden out no level applies.
+  EXPECT_FALSE(rule.sheds(0, 5000 * kMs));
+  rule.held_up(30 * kMs, 5000 * kMs);
+  ASSERT_TRUE(rule.riding_out());
+  EXPECT_FALSE(rule.sheds(40 * kMs, 5010 * kMs));
+  EXPECT_EQ(rule.last_verdict().level_ns, 0);
+  // Fifteen budgets on, the ride ends on time.
+  EXPECT_TRUE(rule.sheds(49 * kMs, 5301 * kMs));
+  EXPECT_EQ(rule.last_verdict().ride_ended, ShedRule::RideEnd::too_long);
 }
 
 TEST(ShedRule, ARideEndsAfterFifteenBudgets) {

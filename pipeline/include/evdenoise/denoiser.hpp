@@ -103,6 +103,30 @@ struct DenoiserCounts {
   std::uint64_t model_cpu_ns_sampled = 0, model_events_sampled = 0;
 };
 
+// How a run of shed (or dropped) chunks began (Overload::shed and drop): what the producer saw
+// when it relieved the first. A run ends at the next chunk left to the model. For a user who
+// asks why a stream shed: a full graph, or the oldest undecided chunk past the level, and what
+// held the stream up just before.
+struct ShedEpisode {
+  enum class Cause : std::uint8_t { graph_full, waited_past_level };
+  enum class RideEnd : std::uint8_t { none, drained, too_old, too_long };  // a ride-out of a pause that ended then
+  Cause cause = Cause::waited_past_level;
+  RideEnd ride_ended = RideEnd::none;
+  bool calm = false;                   // nothing shed for 50 budgets before: the level was the whole budget
+  std::uint64_t first_event = 0;       // the index of the first event shed
+  std::int64_t at_ns = 0;              // since the first push()
+  std::int64_t oldest_waited_ns = 0;   // the wait of the oldest chunk the model had not decided
+  std::int64_t level_ns = 0;           // the wait it was held to
+  std::int64_t recent_hold_ns = 0;     // the longest hold-up (output still, source late or inside push()) in the second before
+  std::uint32_t chunks_in_graph = 0, chunk_room = 0;
+  std::uint64_t chunks = 0, events = 0;  // relieved in this run, so far
+};
+
+// One line: when, how many events, and why ("at 5.21 s, 37756 events: the oldest undecided
+// chunk had waited 21.3 ms, past the calm's level of 20.0 ms; 40 of 1024 chunks in the graph; the
+// longest hold-up lately 26.1 ms").
+std::string describe(const ShedEpisode& episode);
+
 // The threads that tbb::global_control::max_allowed_parallelism must allow for `config` to run
 // as asked: `threads`, plus the caller's under shed and drop in batch mode.
 int threads_for_tbb(const DenoiserConfig& config);
@@ -144,6 +168,11 @@ class Denoiser {
   OutputIt process(InputIt begin, InputIt end, OutputIt out);
 
   DenoiserCounts counts() const;
+  // The runs of shedding so far: the first kShedEpisodesKept of them, and how many there were in
+  // all. Any thread may ask.
+  static constexpr std::size_t kShedEpisodesKept = 256;
+  std::vector<ShedEpisode> shed_episodes() const;
+  std::uint64_t shed_episode_count() const;
   const DenoiserConfig& config() const;
   // The time of each event from its arrival (push()) to its decision, while recording is on (benchmarks); as
   // a histogram, so that recording stays cheap. take_latencies() empties it.
