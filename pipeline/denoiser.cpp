@@ -155,6 +155,13 @@ struct Denoiser::Impl {
   std::vector<ShedEpisode> episodes;
   std::uint64_t episode_count = 0;
   bool episode_open = false;
+  // Events arrived and delivered so far, sampled every twentieth of a budget over the last calm's
+  // length and a budget: whether the machine is slower than in the calm (pipeline/shed_rule.hpp).
+  struct Flow {
+    std::int64_t at_ns;
+    std::uint64_t arrived, delivered;
+  };
+  std::deque<Flow> flow;
   // Written by submit() (the producer's or the deadline watch's), read by counts() at any time.
   std::atomic<std::uint64_t> shed{0}, dropped{0};
 
@@ -372,9 +379,27 @@ struct Denoiser::Impl {
     const std::int64_t in_push = push_entered_ns > 0 ? now - push_entered_ns : 0;
     note_hold(std::max(in_push, output_still), now);
     last_look = {in_flight >= limit(), now, age, in_flight, limit()};
-    const bool over = last_look.full || shed_rule.sheds(age, now);
+    const bool over = last_look.full || shed_rule.sheds(age, now, machine_slowed(now));
     if (over) shed_rule.shed_at(now);
     return over;
+  }
+  // The output over the last budget delivered less than nine tenths of what arrived through the
+  // second before it, and the arrivals over the last budget were not above 1.1 times that: the
+  // machine is doing less, the stream is not asking more.
+  bool machine_slowed(std::int64_t now) {
+    const std::int64_t budget = budget_ns(), calm = ShedRule::kCalmInBudgets * budget;
+    const Flow here{now, next_event, delivered.load(std::memory_order_relaxed)};
+    if (flow.empty() || now - flow.back().at_ns >= budget / 20) flow.push_back(here);
+    while (flow.size() > 2 && flow[1].at_ns <= now - calm - budget) flow.pop_front();
+    const Flow& from = flow.front();
+    if (from.at_ns > now - calm) return false;  // not a calm's length watched yet
+    auto r = flow.rbegin();
+    while (r != flow.rend() && r->at_ns > now - budget) ++r;
+    if (r == flow.rend() || r->at_ns <= from.at_ns) return false;
+    const double calm_rate = static_cast<double>(r->arrived - from.arrived) / static_cast<double>(r->at_ns - from.at_ns);
+    const double span = static_cast<double>(now - r->at_ns);
+    const double arriving = static_cast<double>(here.arrived - r->arrived) / span, delivering = static_cast<double>(here.delivered - r->delivered) / span;
+    return delivering < 0.9 * calm_rate && arriving <= 1.1 * calm_rate;
   }
   void note_hold(std::int64_t for_ns, std::int64_t now) {
     shed_rule.held_up(for_ns, now);
@@ -409,6 +434,7 @@ struct Denoiser::Impl {
         case ShedRule::RideEnd::too_long: e.ride_ended = End::too_long; break;
       }
       e.calm = v.calm;
+      e.slowed = v.slowed;
       e.level_ns = v.level_ns;
     }
     e.first_event = c.first_event;
@@ -661,7 +687,7 @@ std::string describe(const ShedEpisode& e) {
   if (e.cause == ShedEpisode::Cause::graph_full) {
     out << "the graph was full (" << e.chunks_in_graph << " of " << e.chunk_room << " chunks; the oldest undecided had waited " << ms(e.oldest_waited_ns) << " ms)";
   } else {
-    out << "the oldest undecided chunk had waited " << ms(e.oldest_waited_ns) << " ms, past the " << (e.calm ? "calm's " : "") << "level of "
+    out << "the oldest undecided chunk had waited " << ms(e.oldest_waited_ns) << " ms, past the " << (e.slowed ? "slower machine's " : e.calm ? "calm's " : "") << "level of "
         << ms(e.level_ns) << " ms";
     if (e.ride_ended == ShedEpisode::RideEnd::too_old) out << ", as a ride-out of a pause ended (the backlog grew older than its hold plus a budget)";
     if (e.ride_ended == ShedEpisode::RideEnd::too_long) out << ", as a ride-out of a pause ended (15 budgets)";

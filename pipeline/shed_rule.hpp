@@ -27,6 +27,14 @@
 // budget, which the drain after a pause at half the load stays within and a growing overload
 // soon passes, and in any case after kRideOutBudgets budgets; then the levels above apply again.
 //
+// A slower machine. Now and then the host takes a CPU away and the thread on it held nothing:
+// the other CPU goes on alone, the output slows without standing still, and at half the load one
+// CPU is about what the stream needs, so the backlog grows for as long as the CPU is gone (a
+// 100 ms loss grew it past 20 ms in runs on 2026-12-21, docs/speed.md). In a calm, when the
+// producer says the machine is slower (the output over the last budget delivered less than the
+// calm's arrivals, and the arrivals did not rise), the level is kSlowedBudgets budgets: an
+// overload that begins in a calm comes with more arrivals and is shed at the calm's level.
+//
 // Promises: pure bookkeeping on the times it is given (nanoseconds on one clock, in order); no
 // clock, no thread safety (the producer's, under its lock).
 #pragma once
@@ -58,7 +66,7 @@ class ShedRule {
   bool riding_out() const { return riding_out_; }
 
   // Whether a backlog whose oldest undecided chunk has waited `age_ns` is shed at `now_ns`.
-  bool sheds(std::int64_t age_ns, std::int64_t now_ns) {
+  bool sheds(std::int64_t age_ns, std::int64_t now_ns, bool machine_slowed = false) {
     seen(now_ns);
     last_ = {};
     if (riding_out_) {
@@ -73,15 +81,16 @@ class ShedRule {
     }
     last_.calm = calm(now_ns);
     const bool shedding_lately = now_ns - last_shed_ns_ <= kMemoryInBudgets * budget_ns_;
-    last_.level_ns = last_.calm ? budget_ns_ : shedding_lately ? budget_ns_ / 2 : budget_ns_ / 4 * 3;
+    last_.slowed = last_.calm && machine_slowed;
+    last_.level_ns = last_.slowed ? kSlowedBudgets * budget_ns_ : last_.calm ? budget_ns_ : shedding_lately ? budget_ns_ / 2 : budget_ns_ / 4 * 3;
     return age_ns > last_.level_ns;
   }
   // What the last sheds() compared: the level the age was held to (0 while a pause was ridden
-  // out), whether it was a calm's, and whether a ride ended in that call and why.
+  // out), whether it was a calm's (and a slower machine's), and whether a ride ended in that call and why.
   enum class RideEnd : std::uint8_t { none, drained, too_old, too_long };
   struct Verdict {
     std::int64_t level_ns = 0;
-    bool calm = false;
+    bool calm = false, slowed = false;
     RideEnd ride_ended = RideEnd::none;
   };
   const Verdict& last_verdict() const { return last_; }
@@ -91,6 +100,7 @@ class ShedRule {
   static constexpr std::int64_t kMemoryInBudgets = 5;
   static constexpr std::int64_t kCalmInBudgets = 50;
   static constexpr std::int64_t kRideOutBudgets = 15;
+  static constexpr std::int64_t kSlowedBudgets = 3;
 
  private:
   // Far enough back that no difference to it overflows, and every test against it is false.

@@ -531,6 +531,55 @@ TEST(Denoiser, UnderShedAPauseInACalmIsRiddenOutAndALongStopIsShed) {
   }
 }
 
+// A slower machine in a calm (pipeline/shed_rule.hpp): the output slows without standing still
+// (here it takes 4 ms a chunk, for a chunk every 3 ms, 200 ms long: as a CPU taken by the host
+// leaves the other one the stream alone), and the backlog ages past the budget but not past three:
+// nothing is shed. The same slowdown with the arrivals rising (a chunk a millisecond, 100 ms) is an
+// overload, and is shed at the calm's level.
+TEST(Denoiser, UnderShedASlowerMachineInACalmIsGivenThreeBudgetsAndMoreArrivalsAreNot) {
+  const Geometry g{48, 32};
+  auto model = std::make_shared<const GnnTransformer>(GnnTransformer::random(ModelSpec{}, 2));
+  DenoiserConfig c = live_config(g);
+  c.max_latency = std::chrono::milliseconds(40);  // a hold-up is a quarter of it: 10 ms, far above a slow chunk's 4
+  const std::size_t chunk = c.batch_size * 2;
+  const std::size_t calm_chunks = 2300 / 3;      // 2.3 s at a chunk every 3 ms: past the calm's 50 budgets
+  const auto events = test::crowded_stream(g, (calm_chunks + 200) * chunk, 67);
+  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads_for_tbb(c)));
+  for (const bool more_arrivals : {false, true}) {
+    Denoiser d(model, c);
+    std::atomic<bool> slow{false};
+    std::size_t delivered = 0;
+    d.set_callback([&](std::span<const Event>, std::span<const Decision> dec) {
+      delivered += dec.size();
+      if (slow) std::this_thread::sleep_for(std::chrono::milliseconds(4));
+    });
+    auto next = std::chrono::steady_clock::now();
+    std::size_t i = 0;
+    const auto pace = [&](std::size_t n, std::chrono::microseconds every) {
+      for (std::size_t k = 0; k < n; ++k, ++i) {
+        d.push(std::span<const Event>(events.data() + i * chunk, chunk));
+        next += every;
+        std::this_thread::sleep_until(next);
+      }
+    };
+    pace(calm_chunks, std::chrono::milliseconds(3));
+    slow = true;
+    if (more_arrivals) pace(100, std::chrono::milliseconds(1));
+    else pace(67, std::chrono::milliseconds(3));
+    slow = false;
+    d.flush();
+    EXPECT_EQ(delivered, i * chunk);
+    const auto episodes = d.shed_episodes();
+    if (more_arrivals) {
+      EXPECT_GT(d.counts().shed, 0u);
+      ASSERT_FALSE(episodes.empty());
+      EXPECT_FALSE(episodes.front().slowed) << describe(episodes.front());
+    } else {
+      EXPECT_EQ(d.counts().shed, 0u) << (episodes.empty() ? "" : describe(episodes.front()));
+    }
+  }
+}
+
 // The budget is the denoiser's: events that arrived long ago while the caller was elsewhere (a
 // source that delivers late, a link with a constant delay) are not shed for it, while those that
 // waited on a full graph are, whatever their arrival.

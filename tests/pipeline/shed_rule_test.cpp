@@ -127,6 +127,22 @@ TEST(ShedRule, ARideEndsAfterFifteenBudgets) {
   EXPECT_TRUE(aged.sheds(300 * kMs + 1, 2010 * kMs));
 }
 
+TEST(ShedRule, InACalmASlowerMachineIsGivenThreeBudgets) {
+  ShedRule rule(20 * kMs);
+  EXPECT_FALSE(rule.sheds(0, 0));
+  // Not yet a calm: the producer's word changes nothing.
+  EXPECT_TRUE(rule.sheds(16 * kMs, 500 * kMs, true));
+  EXPECT_FALSE(rule.last_verdict().slowed);
+  // In a calm: three budgets while the machine is slower, one otherwise.
+  EXPECT_FALSE(rule.sheds(60 * kMs, 3000 * kMs, true));
+  EXPECT_TRUE(rule.last_verdict().slowed);
+  EXPECT_TRUE(rule.sheds(60 * kMs + 1, 3000 * kMs, true));
+  EXPECT_TRUE(rule.sheds(20 * kMs + 1, 3000 * kMs, false));
+  // Once shed, no calm: the levels of an overload, slower machine or not.
+  rule.shed_at(3000 * kMs);
+  EXPECT_TRUE(rule.sheds(11 * kMs, 3010 * kMs, true));
+}
+
 TEST(ShedRule, APauseDuringAnOverloadIsShed) {
   ShedRule rule(20 * kMs);
   EXPECT_FALSE(rule.sheds(0, 0));

@@ -25,7 +25,9 @@
 // budget, the backlog is left to the model until it is young again, unless it grows older than
 // the longest hold plus a budget or 15 budgets pass; the graph then has room for 2^19 events,
 // allocated at the start. The events of a pause miss the budget whatever is done; shedding them
-// would only shorten the drain (pipeline/shed_rule.hpp). A shed chunk is decided in its place in
+// would only shorten the drain (pipeline/shed_rule.hpp). In a calm, while the output delivers
+// less than the calm's arrivals and the arrivals have not risen (the host took a CPU and the
+// other goes on alone), the level is three budgets. A shed chunk is decided in its place in
 // the stream, by the fallback filter (shed) or not at all (drop: keep = 0); its decisions say so
 // (Decision::by) and DenoiserCounts counts them. An event's wait counts from its arrival, less
 // the time until the push() that brings it that the caller spent outside push() (a source that
@@ -113,6 +115,7 @@ struct ShedEpisode {
   Cause cause = Cause::waited_past_level;
   RideEnd ride_ended = RideEnd::none;
   bool calm = false;                   // nothing shed for 50 budgets before: the level was the whole budget
+  bool slowed = false;                 // in the calm, the output slower than the arrivals had been: three budgets
   std::uint64_t first_event = 0;       // the index of the first event shed
   std::int64_t at_ns = 0;              // since the first push()
   std::int64_t oldest_waited_ns = 0;   // the wait of the oldest chunk the model had not decided
