@@ -333,7 +333,7 @@ struct Denoiser::Impl {
   std::size_t limit() const {
     if (config.chunks_in_flight > 0) return config.chunks_in_flight;
     if (config.overload == Overload::block) return 32;
-    return shed_rule.riding_out() ? ride_out_room() : 128;
+    return shed_rule.riding_out() || shed_rule.waiting_for_slower() ? ride_out_room() : 128;
   }
   // Each shard takes its share of a chunk: batch_size per shard fills the model's batches.
   std::size_t events_per_chunk() const { return config.mode == Mode::sequential ? 1 : config.batch_size * static_cast<std::size_t>(shard_count); }
@@ -378,8 +378,9 @@ struct Denoiser::Impl {
     // its chunk as a stopped worker does.
     const std::int64_t in_push = push_entered_ns > 0 ? now - push_entered_ns : 0;
     note_hold(std::max(in_push, output_still), now);
+    shed_rule.machine(machine_slowed(now), age, now);
     last_look = {in_flight >= limit(), now, age, in_flight, limit()};
-    const bool over = last_look.full || shed_rule.sheds(age, now, machine_slowed(now));
+    const bool over = last_look.full || shed_rule.sheds(age, now);
     if (over) shed_rule.shed_at(now);
     return over;
   }

@@ -32,8 +32,11 @@
 // CPU is about what the stream needs, so the backlog grows for as long as the CPU is gone (a
 // 100 ms loss grew it past 20 ms in runs on 2026-12-21, docs/speed.md). In a calm, when the
 // producer says the machine is slower (the output over the last budget delivered less than the
-// calm's arrivals, and the arrivals did not rise), the level is kSlowedBudgets budgets: an
-// overload that begins in a calm comes with more arrivals and is shed at the calm's level.
+// calm's arrivals, and the arrivals did not rise) while a backlog builds (past a quarter of the
+// budget), the level is kSlowedBudgets budgets, and the graph gets the pause's room, until the
+// backlog is young again: the CPU that comes back speeds the output up before the backlog has
+// drained. An overload that begins in a calm comes with more arrivals and is shed at the calm's
+// level.
 //
 // Promises: pure bookkeeping on the times it is given (nanoseconds on one clock, in order); no
 // clock, no thread safety (the producer's, under its lock).
@@ -66,7 +69,17 @@ class ShedRule {
   bool riding_out() const { return riding_out_; }
 
   // Whether a backlog whose oldest undecided chunk has waited `age_ns` is shed at `now_ns`.
-  bool sheds(std::int64_t age_ns, std::int64_t now_ns, bool machine_slowed = false) {
+  // What the producer sees of the machine, before it asks sheds(): whether the output is behind the
+  // calm's arrivals with the arrivals not risen, and the backlog's age.
+  void machine(bool slower, std::int64_t age_ns, std::int64_t now_ns) {
+    seen(now_ns);
+    if (age_ns <= budget_ns_ / 4 || !calm(now_ns)) slower_ = false;
+    else if (slower) slower_ = true;
+  }
+  // A slower machine's backlog is being waited for (the graph then gets the pause's room too).
+  bool waiting_for_slower() const { return slower_; }
+
+  bool sheds(std::int64_t age_ns, std::int64_t now_ns) {
     seen(now_ns);
     last_ = {};
     if (riding_out_) {
@@ -81,7 +94,7 @@ class ShedRule {
     }
     last_.calm = calm(now_ns);
     const bool shedding_lately = now_ns - last_shed_ns_ <= kMemoryInBudgets * budget_ns_;
-    last_.slowed = last_.calm && machine_slowed;
+    last_.slowed = last_.calm && slower_;
     last_.level_ns = last_.slowed ? kSlowedBudgets * budget_ns_ : last_.calm ? budget_ns_ : shedding_lately ? budget_ns_ / 2 : budget_ns_ / 4 * 3;
     return age_ns > last_.level_ns;
   }
@@ -113,7 +126,7 @@ class ShedRule {
   std::int64_t budget_ns_;
   std::int64_t last_shed_ns_ = kNever;
   std::int64_t first_seen_ns_ = kNever;
-  bool riding_out_ = false;
+  bool riding_out_ = false, slower_ = false;
   std::int64_t ride_began_ns_ = 0, longest_hold_ns_ = 0;
   Verdict last_;
 };

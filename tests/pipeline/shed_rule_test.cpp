@@ -127,20 +127,35 @@ TEST(ShedRule, ARideEndsAfterFifteenBudgets) {
   EXPECT_TRUE(aged.sheds(300 * kMs + 1, 2010 * kMs));
 }
 
-TEST(ShedRule, InACalmASlowerMachineIsGivenThreeBudgets) {
+TEST(ShedRule, InACalmASlowerMachineIsGivenThreeBudgetsUntilTheBacklogIsYoungAgain) {
   ShedRule rule(20 * kMs);
   EXPECT_FALSE(rule.sheds(0, 0));
   // Not yet a calm: the producer's word changes nothing.
-  EXPECT_TRUE(rule.sheds(16 * kMs, 500 * kMs, true));
-  EXPECT_FALSE(rule.last_verdict().slowed);
-  // In a calm: three budgets while the machine is slower, one otherwise.
-  EXPECT_FALSE(rule.sheds(60 * kMs, 3000 * kMs, true));
-  EXPECT_TRUE(rule.last_verdict().slowed);
-  EXPECT_TRUE(rule.sheds(60 * kMs + 1, 3000 * kMs, true));
-  EXPECT_TRUE(rule.sheds(20 * kMs + 1, 3000 * kMs, false));
-  // Once shed, no calm: the levels of an overload, slower machine or not.
-  rule.shed_at(3000 * kMs);
-  EXPECT_TRUE(rule.sheds(11 * kMs, 3010 * kMs, true));
+  rule.machine(true, 16 * kMs, 500 * kMs);
+  EXPECT_FALSE(rule.waiting_for_slower());
+  EXPECT_TRUE(rule.sheds(16 * kMs, 500 * kMs));
+  // In a calm, with a backlog building past a quarter of the budget: three budgets.
+  ShedRule calm(20 * kMs);
+  EXPECT_FALSE(calm.sheds(0, 0));
+  calm.machine(true, 5 * kMs, 2000 * kMs);
+  EXPECT_FALSE(calm.waiting_for_slower());
+  calm.machine(true, 6 * kMs, 2000 * kMs);
+  ASSERT_TRUE(calm.waiting_for_slower());
+  EXPECT_FALSE(calm.sheds(60 * kMs, 2000 * kMs));
+  EXPECT_TRUE(calm.last_verdict().slowed);
+  EXPECT_EQ(calm.last_verdict().level_ns, 60 * kMs);
+  // The machine faster again but the backlog not yet drained: still three budgets.
+  calm.machine(false, 40 * kMs, 2050 * kMs);
+  EXPECT_TRUE(calm.waiting_for_slower());
+  EXPECT_FALSE(calm.sheds(40 * kMs, 2050 * kMs));
+  EXPECT_TRUE(calm.sheds(60 * kMs + 1, 2051 * kMs));
+  // Young again: the calm's level.
+  ShedRule drains(20 * kMs);
+  EXPECT_FALSE(drains.sheds(0, 0));
+  drains.machine(true, 30 * kMs, 2000 * kMs);
+  drains.machine(false, 5 * kMs, 2100 * kMs);
+  EXPECT_FALSE(drains.waiting_for_slower());
+  EXPECT_TRUE(drains.sheds(20 * kMs + 1, 2100 * kMs));
 }
 
 TEST(ShedRule, APauseDuringAnOverloadIsShed) {

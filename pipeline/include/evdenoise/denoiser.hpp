@@ -27,7 +27,8 @@
 // allocated at the start. The events of a pause miss the budget whatever is done; shedding them
 // would only shorten the drain (pipeline/shed_rule.hpp). In a calm, while the output delivers
 // less than the calm's arrivals and the arrivals have not risen (the host took a CPU and the
-// other goes on alone), the level is three budgets. A shed chunk is decided in its place in
+// other goes on alone), the level is three budgets, with the pause's room, until the backlog is
+// young again. A shed chunk is decided in its place in
 // the stream, by the fallback filter (shed) or not at all (drop: keep = 0); its decisions say so
 // (Decision::by) and DenoiserCounts counts them. An event's wait counts from its arrival, less
 // the time until the push() that brings it that the caller spent outside push() (a source that
@@ -89,7 +90,7 @@ struct DenoiserConfig {
   // few ms fills at half the load; 128 (about 14 ms) hold more than a pause builds before the
   // backlog's age sheds, and less than the budget at overload, where a deeper graph is a longer
   // wait (docs/speed.md, 2026-12-21); 2^19 events' worth (at least 128) while a pause is ridden
-  // out. A value set here is the room always, and nothing is allocated ahead for a pause.
+  // out or a slower machine waited for. A value set here is the room always, and nothing is allocated ahead for a pause.
   std::size_t chunks_in_flight = 0;
   Overload overload = Overload::block;
   std::chrono::microseconds max_latency{20000};  // shed and drop: from an event's arrival to its decision
@@ -115,7 +116,7 @@ struct ShedEpisode {
   Cause cause = Cause::waited_past_level;
   RideEnd ride_ended = RideEnd::none;
   bool calm = false;                   // nothing shed for 50 budgets before: the level was the whole budget
-  bool slowed = false;                 // in the calm, the output slower than the arrivals had been: three budgets
+  bool slowed = false;                 // in the calm, a slower machine waited for (the output behind the arrivals): three budgets
   std::uint64_t first_event = 0;       // the index of the first event shed
   std::int64_t at_ns = 0;              // since the first push()
   std::int64_t oldest_waited_ns = 0;   // the wait of the oldest chunk the model had not decided
