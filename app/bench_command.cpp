@@ -380,13 +380,12 @@ Runner add_bench_command(CLI::App& app) {
                     static_cast<unsigned long long>(r.late_slices), r.max_late_ms, lo_mib, hi_mib, r.cpu_gaps.size(), largest_gap_ms, r.cpus_watched,
                     shedding, shedding_with_gap);
         nlohmann::json episodes = nlohmann::json::array();
-        static constexpr const char* ride_end_names[] = {"", "drained", "too old", "too long"};
         for (const ShedEpisode& e : r.episodes)
           episodes.push_back({{"at_s", static_cast<double>(e.at_ns) / 1e9}, {"first_event", e.first_event}, {"events", e.events}, {"chunks", e.chunks},
-                              {"cause", e.cause == ShedEpisode::Cause::graph_full ? "graph full" : "waited past the level"}, {"calm", e.calm},
+                              {"cause", e.cause == ShedEpisode::Cause::graph_full ? "graph full" : "waited past the level"}, {"calm", e.calm}, {"slowed", e.slowed},
                               {"level_ms", static_cast<double>(e.level_ns) / 1e6}, {"oldest_waited_ms", static_cast<double>(e.oldest_waited_ns) / 1e6},
                               {"recent_hold_ms", static_cast<double>(e.recent_hold_ns) / 1e6}, {"chunks_in_graph", e.chunks_in_graph},
-                              {"chunk_room", e.chunk_room}, {"ride_ended", ride_end_names[static_cast<int>(e.ride_ended)]}, {"line", describe(e)}});
+                              {"chunk_room", e.chunk_room}, {"ride_ended", describe(e.ride_ended)}, {"line", describe(e)}});
         for (std::size_t i = 0; i < std::min<std::size_t>(r.episodes.size(), 5); ++i) notes.push_back(r.label + ": shed " + describe(r.episodes[i]));
         if (r.episode_count > 5) notes.push_back(r.label + ": " + std::to_string(r.episode_count) + " runs of shedding in all (the JSON holds the first " + std::to_string(r.episodes.size()) + ")");
         nlohmann::json gaps = nlohmann::json::array();

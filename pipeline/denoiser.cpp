@@ -427,13 +427,7 @@ struct Denoiser::Impl {
       e.cause = ShedEpisode::Cause::graph_full;
     } else {
       const ShedRule::Verdict& v = shed_rule.last_verdict();
-      using End = ShedEpisode::RideEnd;
-      switch (v.ride_ended) {
-        case ShedRule::RideEnd::none: e.ride_ended = End::none; break;
-        case ShedRule::RideEnd::drained: e.ride_ended = End::drained; break;
-        case ShedRule::RideEnd::too_old: e.ride_ended = End::too_old; break;
-        case ShedRule::RideEnd::too_long: e.ride_ended = End::too_long; break;
-      }
+      e.ride_ended = v.ride_ended;
       e.calm = v.calm;
       e.slowed = v.slowed;
       e.level_ns = v.level_ns;
@@ -679,6 +673,16 @@ DenoiserCounts Denoiser::counts() const {
   return c;
 }
 
+const char* describe(ShedEpisode::RideEnd end) {
+  switch (end) {
+    case ShedEpisode::RideEnd::none: return "";
+    case ShedEpisode::RideEnd::drained: return "just after a ride-out of a pause";
+    case ShedEpisode::RideEnd::too_old: return "as a ride-out of a pause ended (the backlog grew older than its hold plus a budget)";
+    case ShedEpisode::RideEnd::too_long: return "as a ride-out of a pause ended (15 budgets)";
+  }
+  return "";
+}
+
 std::string describe(const ShedEpisode& e) {
   std::ostringstream out;
   out << std::fixed << std::setprecision(1);
@@ -690,9 +694,7 @@ std::string describe(const ShedEpisode& e) {
   } else {
     out << "the oldest undecided chunk had waited " << ms(e.oldest_waited_ns) << " ms, past the " << (e.slowed ? "slower machine's " : e.calm ? "calm's " : "") << "level of "
         << ms(e.level_ns) << " ms";
-    if (e.ride_ended == ShedEpisode::RideEnd::too_old) out << ", as a ride-out of a pause ended (the backlog grew older than its hold plus a budget)";
-    if (e.ride_ended == ShedEpisode::RideEnd::too_long) out << ", as a ride-out of a pause ended (15 budgets)";
-    if (e.ride_ended == ShedEpisode::RideEnd::drained) out << ", just after a ride-out of a pause";
+    if (e.ride_ended != ShedEpisode::RideEnd::none) out << ", " << describe(e.ride_ended);
     out << "; " << e.chunks_in_graph << " of " << e.chunk_room << " chunks in the graph";
   }
   out << "; the longest hold-up lately " << ms(e.recent_hold_ns) << " ms";

@@ -46,6 +46,8 @@
 #include <cstdint>
 #include <limits>
 
+#include <evdenoise/denoiser.hpp>  // ShedEpisode::RideEnd: the rule says how a ride ended, an episode reports it
+
 namespace evd {
 
 class ShedRule {
@@ -100,7 +102,7 @@ class ShedRule {
   }
   // What the last sheds() compared: the level the age was held to (0 while a pause was ridden
   // out), whether it was a calm's (and a slower machine's), and whether a ride ended in that call and why.
-  enum class RideEnd : std::uint8_t { none, drained, too_old, too_long };
+  using RideEnd = ShedEpisode::RideEnd;
   struct Verdict {
     std::int64_t level_ns = 0;
     bool calm = false, slowed = false;

@@ -130,6 +130,8 @@ struct ShedEpisode {
 // chunk had waited 21.3 ms, past the calm's level of 20.0 ms; 40 of 1024 chunks in the graph; the
 // longest hold-up lately 26.1 ms").
 std::string describe(const ShedEpisode& episode);
+// How a ride-out ended, as describe() words it ("" for none).
+const char* describe(ShedEpisode::RideEnd end);
 
 // The threads that tbb::global_control::max_allowed_parallelism must allow for `config` to run
 // as asked: `threads`, plus the caller's under shed and drop in batch mode.
