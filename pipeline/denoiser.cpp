@@ -16,7 +16,6 @@
 #include <iterator>
 #include <cmath>
 #include <optional>
-#include <map>
 #include <condition_variable>
 #include <ctime>
 #include <iomanip>
@@ -104,7 +103,6 @@ struct Denoiser::Impl {
   std::unique_ptr<flow::sequencer_node<WorkChunkPtr>> output_order;
   std::unique_ptr<flow::function_node<WorkChunkPtr>> deliver;
 
-  std::map<std::uint64_t, int> parts_arrived;  // touched only by the serial collect node
 
   // Producer side (the caller's thread).
   std::mutex producer;  // held by push(), flush() and the deadline watch
@@ -238,8 +236,8 @@ struct Denoiser::Impl {
     }
     inference = std::make_unique<flow::function_node<ShardBatchesPtr, ShardBatchesPtr>>(
         *graph, flow::unlimited, [this](ShardBatchesPtr part) {
-          std::vector<float> p;
-          for (auto& batch : part->batches) {
+          for (auto& batch : part->filled()) {
+            std::vector<float>& p = batch.scores;
             p.resize(batch.graphs.size);
             // At an adaptive operating point the in-order node decides from the logits.
             // Timed: the batch that holds every kTimeEvery-th event scored.
@@ -275,10 +273,10 @@ struct Denoiser::Impl {
     }
     // A chunk is complete when every shard's part has been scored; only then does it go on.
     collect = std::make_unique<Collect>(*graph, flow::serial, [this](const ShardBatchesPtr& part, Collect::output_ports_type& ports) {
-      const std::uint64_t seq = part->chunk->seq;
-      if (++parts_arrived[seq] < shard_count) return;
-      parts_arrived.erase(seq);
-      std::get<0>(ports).try_put(part->chunk);
+      // The part goes back to its shard's pool with nothing of the chunk, which may then come back to its own.
+      WorkChunkPtr chunk = std::move(part->chunk);
+      if (++chunk->parts_scored < shard_count) return;
+      std::get<0>(ports).try_put(chunk);
     });
     flow::make_edge(*inference, *collect);
     flow::make_edge(flow::output_port<0>(*collect), *output_order);

@@ -27,8 +27,9 @@ ShardStage::ShardStage(const Geometry& geometry, const Window& window, ShardLayo
 }
 
 ShardBatchesPtr ShardStage::process(const WorkChunkPtr& chunk) {
-  auto out = std::make_shared<ShardBatches>();
+  ShardBatchesPtr out = pool_->take();
   out->chunk = chunk;
+  out->used = 0;
   ShardBatches::Batch* batch = nullptr;
   const auto& events = chunk->events;
   // First, without branches on where events fall (they mispredict half the time with two
@@ -50,7 +51,9 @@ ShardBatchesPtr ShardStage::process(const WorkChunkPtr& chunk) {
   // be zeroed for nothing).
   const auto next_slot = [&]() -> GraphBatch& {
     if (!batch || batch->graphs.size == batch_size_) {
-      batch = &out->batches.emplace_back();
+      if (out->used == out->batches.size()) out->batches.emplace_back();
+      batch = &out->batches[out->used++];
+      batch->index.clear();
       batch->graphs.reset(window_.N_max, std::min(batch_size_, owned), windows);
       owned -= std::min(batch_size_, owned);
     }

@@ -8,6 +8,7 @@
 
 #include "stages/graph_builder.hpp"
 #include "stages/neighbourhood_index.hpp"
+#include "stages/recycling_pool.hpp"
 #include "stages/work_chunk.hpp"
 
 namespace evd {
@@ -36,6 +37,7 @@ class ShardStage {
   NeighbourhoodIndex index_;
   GraphBuilder builder_;
   std::vector<Neighbour> scratch_;
+  std::shared_ptr<RecyclingPool<ShardBatches>> pool_ = RecyclingPool<ShardBatches>::make();
 };
 
 }  // namespace evd

@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <span>
 #include <vector>
 
 #include <evdenoise/event.hpp>
@@ -35,6 +36,7 @@ struct WorkChunk {
   std::vector<float> probe_scores;
   // Decided before the graph under overload (shed or dropped): it goes straight to the output.
   bool decided_early = false;
+  int parts_scored = 0;  // shards whose graphs have been scored (the serial collect node's count)
   // Empty, with every vector's capacity kept, for a chunk that is used again.
   void clear() {
     seq = shard_seq = first_event = 0;
@@ -46,20 +48,26 @@ struct WorkChunk {
     probe_measures.clear();
     probe_scores.clear();
     decided_early = false;
+    parts_scored = 0;
   }
 };
 using WorkChunkPtr = std::shared_ptr<WorkChunk>;
 
 // One shard's graphs for one chunk: batches of at most B events, each graph tagged with its
-// event's index in the chunk, or with kProbe and its probe's index.
+// event's index in the chunk, or with kProbe and its probe's index, and room for their scores.
+// The first `used` batches are this chunk's; those after them are kept, with their storage, for
+// the next chunk a recycled one carries (stages/recycling_pool.hpp).
 struct ShardBatches {
   WorkChunkPtr chunk;
   static constexpr std::uint32_t kProbe = 1u << 31;
   struct Batch {
     GraphBatch graphs;
     std::vector<std::uint32_t> index;
+    std::vector<float> scores;
   };
   std::vector<Batch> batches;
+  std::size_t used = 0;
+  std::span<Batch> filled() { return {batches.data(), used}; }
 };
 using ShardBatchesPtr = std::shared_ptr<ShardBatches>;
 

@@ -64,6 +64,15 @@ if(EVD_BUILD_EXAMPLES)
 endif()
 gtest_discover_tests(evdenoise_tests DISCOVERY_TIMEOUT 60 PROPERTIES SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
 
+# Allocations counted: a program of its own, since it replaces operator new for the whole process.
+add_executable(evdenoise_allocation_tests support.cpp pipeline/allocation_test.cpp)
+target_link_libraries(evdenoise_allocation_tests PRIVATE evdenoise::lab GTest::gtest_main nlohmann_json::nlohmann_json)
+target_compile_definitions(evdenoise_allocation_tests PRIVATE
+  EVD_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
+  EVD_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  EVD_CLI_PATH="$<TARGET_FILE:evdenoise_cli>")
+gtest_discover_tests(evdenoise_allocation_tests DISCOVERY_TIMEOUT 60)
+
 # The libtorch twin of the model and the trainer: a program of its own, so that the main suite's
 # many short test processes do not each load libtorch.
 if(Torch_FOUND)

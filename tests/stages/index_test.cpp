@@ -83,7 +83,7 @@ TEST(ShardStage, ShardsTogetherEqualBruteForce) {
         chunk->decisions.resize(chunk->events.size());
         for (auto& stage : stages) {
           const auto part = stage->process(chunk);
-          for (const auto& b : part->batches)
+          for (const auto& b : part->filled())
             for (std::size_t j = 0; j < b.index.size(); ++j) {
               const std::size_t i = start + b.index[j];
               ++built[i];
