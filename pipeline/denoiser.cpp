@@ -333,8 +333,16 @@ struct Denoiser::Impl {
     if (config.overload == Overload::block) return 32;
     return shed_rule.riding_out() || shed_rule.waiting_for_slower() ? ride_out_room() : 128;
   }
-  // Each shard takes its share of a chunk: batch_size per shard fills the model's batches.
-  std::size_t events_per_chunk() const { return config.mode == Mode::sequential ? 1 : config.batch_size * static_cast<std::size_t>(shard_count); }
+  // Each shard takes its share of a chunk in batches of batch_size. Under block a chunk holds
+  // kBatchesPerShardUnderBlock of them: fewer, larger messages through the graph (end to end 1.16x
+  // the throughput of one each, docs/speed.md). Under shed and drop a chunk is the unit that is
+  // shed, and the rule's levels and room were measured with one batch per shard.
+  static constexpr std::size_t kBatchesPerShardUnderBlock = 4;
+  std::size_t events_per_chunk() const {
+    if (config.mode == Mode::sequential) return 1;
+    const std::size_t batches = config.overload == Overload::block ? kBatchesPerShardUnderBlock : 1;
+    return batches * config.batch_size * static_cast<std::size_t>(shard_count);
+  }
   std::size_t ride_out_room() const { return std::max<std::size_t>(128, kRideOutRoomEvents / events_per_chunk()); }
 
   // Under shed and drop the chunks a pause's backlog needs are made at the start, so that a pause

@@ -73,16 +73,16 @@ TEST(DenoiserAllocation, TheShippedModelAllocatesNothingPerChunkOnceWarm) {
   const EventChunk slice = test::random_stream(g, 4096, 0, 3, false);
   DenoiserConfig config{.geometry = g, .batch_size = 64, .threads = 2};
   Denoiser denoiser(model, config);
-  // Chunks are batch_size x shards events. One allocation per chunk would be 1000; a queue's
-  // storage may still grow now and then.
-  EXPECT_LT(allocations_per_thousand_chunks(denoiser, slice, 64 * 2), 10u);
+  // Chunks are 4 x batch_size x shards events under block. One allocation per chunk would be
+  // 1000; a queue's storage may still grow now and then.
+  EXPECT_LT(allocations_per_thousand_chunks(denoiser, slice, 4 * 64 * 2), 10u);
 }
 
 TEST(DenoiserAllocation, AFilterAllocatesNothingPerChunkOnceWarm) {
   const Geometry g{346, 260};
   const EventChunk slice = test::random_stream(g, 4096, 0, 4, false);
   Denoiser denoiser(make_filter("stcf", g), DenoiserConfig{.geometry = g, .batch_size = 64, .threads = 2});
-  EXPECT_LT(allocations_per_thousand_chunks(denoiser, slice, 64), 10u);
+  EXPECT_LT(allocations_per_thousand_chunks(denoiser, slice, 4 * 64), 10u);
 }
 
 }  // namespace
