@@ -26,7 +26,7 @@ void DenoiserFlags::add_to(CLI::App& c) {
   c.add_option("--threads", threads, "threads that denoise: the reading one among them, or beside them under --overload shed or drop (a live source's, which mostly waits)")->check(CLI::Range(1, 256))->capture_default_str();
   c.add_option("--shards", shards, "index shards (default: one per thread in batch mode, one in sequential mode)")->check(CLI::Range(0, 256));
   c.add_option("--tile-width", tile_width, "sensor columns per index tile")->check(CLI::Range(1, 1 << 16))->capture_default_str();
-  c.add_option("--in-flight", in_flight, "chunks (of batch x shards events) inside the pipeline at most (0: 32 under --overload block, 128 under shed and drop)")->check(CLI::Range(0, 1 << 16))->capture_default_str();
+  c.add_option("--in-flight", in_flight, "chunks inside the pipeline at most (0: 32 under --overload block, of 4 x batch x shards events; 128 under shed and drop, of batch x shards)")->check(CLI::Range(0, 1 << 16))->capture_default_str();
   c.add_option("--deadline-us", deadline_us, "a partial micro-batch older than this is sent")->check(CLI::Range(0, 60'000'000))->capture_default_str();
   c.add_option("--threshold", threshold, "keep when p(real) >= this (default: the model's)")->check(CLI::Range(0.0, 1.0));
   c.add_option("--overload", overload,
