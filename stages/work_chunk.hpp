@@ -56,7 +56,9 @@ using WorkChunkPtr = std::shared_ptr<WorkChunk>;
 // One shard's graphs for one chunk: batches of at most B events, each graph tagged with its
 // event's index in the chunk, or with kProbe and its probe's index, and room for their scores.
 // The first `used` batches are this chunk's; those after them are kept, with their storage, for
-// the next chunk a recycled one carries (stages/recycling_pool.hpp).
+// the next chunk a recycled one carries (stages/recycling_pool.hpp). The last to read a part
+// moves its chunk out (the denoiser's collect node), so that a part back in its pool keeps no
+// chunk from its own.
 struct ShardBatches {
   WorkChunkPtr chunk;
   static constexpr std::uint32_t kProbe = 1u << 31;

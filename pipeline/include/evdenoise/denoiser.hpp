@@ -9,8 +9,8 @@
 // A oneTBB flow graph inside a task arena of `threads` threads, the caller's own included (the
 // library never touches global TBB state). In batch mode events travel in chunks of
 // `batch_size` x shards (four times that under Overload::block), so that each shard scores its
-// share in batches of about (at most) `batch_size`; in sequential mode every event is its own message through the whole graph, run
-// on the caller's thread. Decisions and scores are identical for any mode, batch size, thread
+// share in batches of about (at most) `batch_size`; in sequential mode every event is its own
+// message through the whole graph, run on the caller's thread. Decisions and scores are identical for any mode, batch size, thread
 // count, shard count and tile width. At most `chunks_in_flight` chunks (by default 32, 128 under
 // shed and drop) are inside the graph at once (one event in sequential mode): beyond that,
 // push() runs graph work on the caller's thread until the graph has drained (under shed and drop
@@ -85,12 +85,13 @@ struct DenoiserConfig {
   float threshold = -1; // < 0: the model's own
   // 0: 32 under block, enough for the caller, which helps the workers until the graph is empty,
   // to leave them a long stretch of work before it does (measured on 2 cores: 16 chunks of 256
-  // cost a tenth of the throughput that 32 of 512 give, which 32 of 2048 raise by a sixth). 128 under shed and drop, where a full
-  // graph sheds: 32 chunks are 3-4 ms of the model's work, which a pause of the machine for a
-  // few ms fills at half the load; 128 (about 14 ms) hold more than a pause builds before the
-  // backlog's age sheds, and less than the budget at overload, where a deeper graph is a longer
-  // wait (docs/speed.md, 2026-12-21); 2^19 events' worth (at least 128) while a pause is ridden
-  // out or a slower machine waited for. A value set here is the room always, and nothing is allocated ahead for a pause.
+  // cost a tenth of the throughput that 32 of 512 give, which 32 of 2048 raise by a sixth). 128
+  // under shed and drop, where a full graph sheds: 32 chunks are 3-4 ms of the model's work,
+  // which a pause of the machine for a few ms fills at half the load; 128 (about 14 ms) hold more
+  // than a pause builds before the backlog's age sheds, and less than the budget at overload,
+  // where a deeper graph is a longer wait (docs/speed.md, 2026-12-21); 2^19 events' worth (at
+  // least 128) while a pause is ridden out or a slower machine waited for. A value set here is
+  // the room always, and nothing is allocated ahead for a pause.
   std::size_t chunks_in_flight = 0;
   Overload overload = Overload::block;
   std::chrono::microseconds max_latency{20000};  // shed and drop: from an event's arrival to its decision
