@@ -59,21 +59,24 @@ void BM_ShardGraphBuilding(benchmark::State& state) {
 }
 BENCHMARK(BM_ShardGraphBuilding)->Unit(benchmark::kMillisecond);
 
-// What a noise-calibrated model adds before the shards: one pass of the estimator over the stream.
+// What a noise-calibrated model adds before the shards: one pass of the estimator over the stream;
+// with the argument 1 also the event rate (the shipped model's stream inputs read both).
 void BM_NoiseRate(benchmark::State& state) {
   const auto& events = recording();
-  std::vector<float> rates(events.size());
+  std::vector<float> rates(events.size()), event_rates(state.range(0) ? events.size() : 0);
   for (auto _ : state) {
     evd::NoiseRateEstimator estimator(kGeometry, evd::NoiseRateParams{});
     for (std::size_t start = 0; start < events.size(); start += 512) {
       const std::size_t n = std::min<std::size_t>(512, events.size() - start);
-      estimator.estimate(std::span(events).subspan(start, n), std::span(rates).subspan(start, n));
+      estimator.estimate(std::span(events).subspan(start, n), std::span(rates).subspan(start, n),
+                         event_rates.empty() ? std::span<float>{} : std::span(event_rates).subspan(start, n));
     }
     benchmark::DoNotOptimize(rates.data());
+    benchmark::DoNotOptimize(event_rates.data());
   }
   state.SetItemsProcessed(static_cast<std::int64_t>(events.size() * state.iterations()));
 }
-BENCHMARK(BM_NoiseRate)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_NoiseRate)->ArgName("event_rate")->DenseRange(0, 1)->Unit(benchmark::kMillisecond);
 
 // The support counts of the standard square and windows (those of the shipped model), over the
 // whole sensor in stream order; the argument is the square's radius (the standard one's, and its

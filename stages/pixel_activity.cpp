@@ -5,6 +5,8 @@
 #include <cstring>
 #include <stdexcept>
 
+#include "stages/cloned_per_isa.hpp"
+
 namespace evd {
 
 namespace {
@@ -22,10 +24,14 @@ PixelActivity::PixelActivity(const Geometry& geometry, std::int64_t bin_us, std:
   cells_.resize(stride_ * (static_cast<std::size_t>(geometry.height) + 2) + 1);
 }
 
-std::uint32_t PixelActivity::bin_at(std::int64_t t) {
-  // Events come in time order, so nearly all fall in the bin of the one before: a compare
-  // instead of a 64-bit division per event.
+// Events come in time order, so nearly all fall in the bin of the one before: a compare instead
+// of a 64-bit division per event, inline; the move to a new bin is out of line.
+__attribute__((always_inline)) inline std::uint32_t PixelActivity::bin_at(std::int64_t t) {
   if (started_ && t >= bin_from_ && t < bin_to_) return bin_;
+  return enter_bin(t);
+}
+
+std::uint32_t PixelActivity::enter_bin(std::int64_t t) {
   const std::int64_t b = bin_of(t, bin_us_);
   if (!started_) {
     first_bin_ = b - 2;
@@ -38,8 +44,12 @@ std::uint32_t PixelActivity::bin_at(std::int64_t t) {
   return bin_;
 }
 
-float PixelActivity::scale_at(std::int64_t t, std::uint32_t bin) const {
+__attribute__((always_inline)) inline float PixelActivity::scale_at(std::int64_t t, std::uint32_t bin) const {
   if (floor_us_ == 0) return 1.f;
+  return scaled_at(t, bin);
+}
+
+float PixelActivity::scaled_at(std::int64_t t, std::uint32_t bin) const {
   const std::int64_t window_start = std::max(first_t_, (first_bin_ + static_cast<std::int64_t>(bin) - 1) * bin_us_);
   const std::int64_t covered = std::max(t - window_start, floor_us_);
   return static_cast<float>(2 * bin_us_) / static_cast<float>(covered);
@@ -87,7 +97,7 @@ __attribute__((always_inline)) inline void PixelActivity::prefetch_cells(const E
   __builtin_prefetch(row + stride_);
 }
 
-void PixelActivity::measure(std::span<const Event> events, std::span<float> own, std::span<float> around) {
+EVD_CLONED_PER_ISA void PixelActivity::measure(std::span<const Event> events, std::span<float> own, std::span<float> around) {
   if (own.size() < events.size() || around.size() < events.size()) throw std::invalid_argument("pixel activity: the outputs are shorter than the events");
   for (std::size_t i = 0; i < events.size(); ++i) {
     const Event& e = events[i];
