@@ -53,7 +53,7 @@ class PixelActivity {
   float scale_at(std::int64_t t, std::uint32_t bin) const;  // at time t, in relative bin `bin`; 1 for raw counts
   float scaled_at(std::int64_t t, std::uint32_t bin) const;  // the same with a floor
   std::uint32_t bin_at(std::int64_t t);  // relative to the first event's bin, which it sets
-  std::uint32_t enter_bin(std::int64_t t);  // bin_at for a time past the last event's bin
+  std::uint32_t enter_bin(std::int64_t t);  // bin_at for the first event, or a time past the last event's bin
   std::size_t cell_of(int x, int y) const { return static_cast<std::size_t>(y + 1) * stride_ + static_cast<std::size_t>(x + 1); }
 
   Geometry geometry_;

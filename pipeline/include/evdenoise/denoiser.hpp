@@ -7,12 +7,12 @@
 // split (stages/noise_rate.hpp, stages/support_counts.hpp); the graphs carry them to inference.
 //
 // A oneTBB flow graph inside a task arena of `threads` threads, the caller's own included (the
-// library never touches global TBB state). In batch mode events travel in chunks of
-// `batch_size` x shards (four times that under Overload::block), so that each shard scores its
-// share in batches of about (at most) `batch_size`; in sequential mode every event is its own
-// message through the whole graph, run on the caller's thread. Decisions and scores are identical for any mode, batch size, thread
-// count, shard count and tile width. At most `chunks_in_flight` chunks (by default 32, 128 under
-// shed and drop) are inside the graph at once (one event in sequential mode): beyond that,
+// library never touches global TBB state). In batch mode events travel in chunks of `batch_size` x
+// shards (four times that under Overload::block), so that each shard scores its share in batches of
+// about (at most) `batch_size`; in sequential mode every event is its own message through the whole
+// graph, run on the caller's thread. Decisions and scores are identical for any mode, batch size,
+// thread count, shard count and tile width. At most `chunks_in_flight` chunks (by default 32, 128
+// under shed and drop) are inside the graph at once (one event in sequential mode): beyond that,
 // push() runs graph work on the caller's thread until the graph has drained (under shed and drop
 // the chunk is shed instead), so memory stays flat on endless streams.
 //
