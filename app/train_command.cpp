@@ -35,7 +35,7 @@ Runner add_train_options(CLI::App& cmd) {
   struct Args {
     std::string data, out;
     TrainConfig config;
-    bool stream_inputs = false, adaptive = false;
+    bool stream_inputs = false, stream_graph = false, adaptive = false;
     int stream_hidden = 16;
   };
   auto a = std::make_shared<Args>();
@@ -50,6 +50,7 @@ Runner add_train_options(CLI::App& cmd) {
   cmd.add_flag("--stream-inputs", a->stream_inputs,
                 "also the stream context as inputs: noise and event rate, support counts, pixel activity, as the samples carry them (beyond the paper)");
   cmd.add_option("--stream-hidden", a->stream_hidden, "units of the two layers the stream inputs pass")->check(CLI::Range(1, 64))->capture_default_str();
+  cmd.add_flag("--stream-graph", a->stream_graph, "the graph's output also enters the stream inputs' first layer (with --stream-inputs)")->needs("--stream-inputs");
   cmd.add_flag("--adaptive", a->adaptive, "the model file decides at an adaptive operating point (default settings; beyond the paper)");
   cmd.add_flag("--weigh-tags", a->config.weigh_tags, "every scene tag (light level, noise rate) weighs the same in the loss, however many samples carry it");
   cmd.add_option("--epochs", a->config.epochs, "at most this many passes over the train split")->check(CLI::Range(1, 100000))->capture_default_str();
@@ -66,6 +67,7 @@ Runner add_train_options(CLI::App& cmd) {
         throw CLI::ValidationError("--stream-inputs", a->data + " lacks rates, activity or support counts (rebuild it with `evdenoise dataset build`)");
       StreamInputSpec in;
       in.hidden = a->stream_hidden;
+      in.graph = a->stream_graph;
       in.measures.noise_rate = in.measures.event_rate = true;
       in.measures.rate = {samples.noise_support_us, samples.noise_window_us};
       in.measures.support = {samples.support_radius, samples.support_windows_us};
@@ -84,7 +86,8 @@ Runner add_train_options(CLI::App& cmd) {
     const std::string command = "evdenoise train --data " + a->data + " --quantities " + std::to_string(a->config.spec.quantities) + " --layers " +
                                 std::to_string(a->config.spec.layers) + (a->config.spec.polarity ? " --polarity" : "") +
                                 (a->config.spec.embedding > 0 ? " --width " + std::to_string(a->config.spec.embedding) : "") +
-                                (a->stream_inputs ? " --stream-inputs --stream-hidden " + std::to_string(a->stream_hidden) : "") + (a->adaptive ? " --adaptive" : "") +
+                                (a->stream_inputs ? " --stream-inputs --stream-hidden " + std::to_string(a->stream_hidden) : "") +
+                                (a->stream_graph ? " --stream-graph" : "") + (a->adaptive ? " --adaptive" : "") +
                                 (a->config.weigh_tags ? " --weigh-tags" : "") + " --epochs " + std::to_string(a->config.epochs) + " --batch " +
                                 std::to_string(a->config.batch) + " --lr " + std::to_string(a->config.learning_rate) + " --seed " +
                                 std::to_string(a->config.seed) + " --patience " + std::to_string(a->config.patience) + " --dropout " +

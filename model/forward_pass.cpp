@@ -98,9 +98,11 @@ EIGEN_STRONG_INLINE void dense_relu_tiles(const Affine& f, const Lane* x, Lane* 
 // count's ln(1 + c) and ln(c + 0.5) come from tables, so that only ln(lambda + 0.5) is left per
 // window. Fixed arrays on the stack: this runs once per 16 events, where an allocation would cost
 // more than the arithmetic.
-EIGEN_STRONG_INLINE void add_stream_inputs(const Weights& m, const GraphBatch& batch, std::size_t first, Tile<2>& logits) {
+// With `m.stream_graph`, the graph's output `out` follows the features into the first layer.
+template <int E>
+EIGEN_STRONG_INLINE void add_stream_inputs(const Weights& m, const GraphBatch& batch, std::size_t first, const Tile<E>& out, Tile<2>& logits) {
   using Counts = Eigen::Array<std::uint8_t, GraphBatch::kTile, 1>;
-  constexpr auto kMaxFeatures = static_cast<std::size_t>(StreamInputSpec::kMaxFeatures);
+  constexpr auto kMaxFeatures = static_cast<std::size_t>(StreamInputSpec::kMaxFeatures + E);
   constexpr auto kMaxHidden = static_cast<std::size_t>(StreamInputSpec::kMaxHidden);
   const auto lane = [&](const std::vector<float>& v) -> Lane { return load_lane(v.data() + first).max(0.f); };
   const std::size_t D = m.stream_windows;
@@ -118,6 +120,7 @@ EIGEN_STRONG_INLINE void add_stream_inputs(const Weights& m, const GraphBatch& b
   }
   x[2 + 2 * D] = (lane(batch.activity_own) + 1.f).log();
   x[3 + 2 * D] = x[2 + 2 * D] - (lane(batch.activity_around) + 1.f).log();
+  if (m.stream_graph) std::copy(out.begin(), out.end(), x.begin() + static_cast<std::ptrdiff_t>(4 + 2 * D));
   std::array<Lane, kMaxHidden> first_layer, second_layer;
   // Input by input across all outputs (each column of the column-major weights read in order),
   // at a width known at compile time where it can be.
@@ -234,7 +237,7 @@ __attribute__((flatten)) void score_tiles(const Weights& m, const GraphBatch& ba
     }
     Tile<2> logits;
     affine<E, 2>(m.classifier, out, logits);
-    if (m.stream_inputs) add_stream_inputs(m, batch, first, logits);
+    if (m.stream_inputs) add_stream_inputs<E>(m, batch, first, out, logits);
     if (trace.logits)
       for (std::size_t e = 0; e < valid; ++e)
         for (std::size_t i = 0; i < 2; ++i) trace.logits[2 * (first + e) + i] = logits[i][static_cast<Eigen::Index>(e)];

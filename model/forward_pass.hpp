@@ -50,6 +50,7 @@ struct Weights {
   std::vector<float> support_table;
   // The stream inputs (model/stream_inputs.hpp), when `stream_inputs`.
   bool stream_inputs = false;
+  bool stream_graph = false;  // the graph's output also enters stream1, after the features
   std::size_t stream_windows = 0;
   Affine stream1, stream2;
   std::array<float, 256> log_count_plus_one{}, log_count_plus_half{};  // ln(1 + c), ln(c + 0.5)

@@ -43,7 +43,7 @@ int parse_int(const std::map<std::string, std::string>& meta, const std::string&
 
 std::string ModelSpec::name() const {
   return std::to_string(quantities) + "Q, " + std::to_string(layers) + " layer" + (layers == 1 ? "" : "s") + (polarity ? ", polarity" : "") +
-         (embedding > 0 ? ", width " + std::to_string(embedding) : "") + (stream_inputs ? ", stream inputs" : "") + (calibration ? ", noise-calibrated" : "") +
+         (embedding > 0 ? ", width " + std::to_string(embedding) : "") + (stream_inputs ? (stream_inputs->graph ? ", stream inputs with the graph" : ", stream inputs") : "") + (calibration ? ", noise-calibrated" : "") +
          (calibration && calibration->support.windows() > 0 ? " with support counts" : "") + (operating_point ? ", adaptive operating point" : "");
 }
 
@@ -68,7 +68,7 @@ std::map<std::string, std::vector<std::int64_t>> expected_tensors(const ModelSpe
   const std::int64_t hidden = spec.stream_inputs ? spec.stream_inputs->hidden : 0;
   add_linear(m, "classifier", 2, k + hidden);
   if (spec.stream_inputs) {
-    add_linear(m, "stream_inputs.linear1", hidden, spec.stream_inputs->features());
+    add_linear(m, "stream_inputs.linear1", hidden, spec.stream_inputs->first_layer_inputs(static_cast<int>(k)));
     add_linear(m, "stream_inputs.linear2", hidden, hidden);
   }
   if (spec.layers == 0) return m;
@@ -216,6 +216,7 @@ void GnnTransformer::build_from_tensors(const std::string& origin) {
   }
   if (spec_.stream_inputs) {
     w.stream_inputs = true;
+    w.stream_graph = spec_.stream_inputs->graph;
     w.stream1 = linear("stream_inputs.linear1");
     w.stream2 = linear("stream_inputs.linear2");
     for (int c = 0; c < 256; ++c) {

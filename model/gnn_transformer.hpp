@@ -48,7 +48,8 @@ struct ModelSpec {
   std::optional<OperatingPointParams> operating_point;
   // Beyond the paper: the stream context as inputs the network is trained with
   // (model/stream_inputs.hpp): its features pass two ReLU layers ("stream_inputs.linear1",
-  // ".linear2") and join the transformer's output at the classifier (then [2, width + hidden]).
+  // ".linear2") and join the transformer's output at the classifier (then [2, width + hidden]);
+  // with StreamInputSpec::graph that output also enters their first layer.
   std::optional<StreamInputSpec> stream_inputs;
   std::map<std::string, std::string> extra_metadata;  // what trained it, etc.
 

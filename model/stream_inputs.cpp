@@ -26,7 +26,7 @@ StreamInputSpec StreamInputSpec::standard() {
 const std::vector<std::string>& StreamInputSpec::metadata_keys() {
   static const std::vector<std::string> keys{"stream_inputs_hidden", "stream_noise_support_us", "stream_noise_window_us",
                                              "stream_support_radius", "stream_support_windows_us", "stream_activity_bin_us",
-                                             "stream_activity_floor_us"};
+                                             "stream_activity_floor_us", "stream_inputs_graph"};
   return keys;
 }
 
@@ -40,6 +40,7 @@ void StreamInputSpec::to_metadata(std::map<std::string, std::string>& meta) cons
   meta["stream_support_windows_us"] = windows;
   meta["stream_activity_bin_us"] = std::to_string(measures.activity_bin_us);
   if (measures.activity_floor_us > 0) meta["stream_activity_floor_us"] = std::to_string(measures.activity_floor_us);
+  if (graph) meta["stream_inputs_graph"] = "1";
 }
 
 std::optional<StreamInputSpec> StreamInputSpec::from_metadata(const std::map<std::string, std::string>& meta) {
@@ -68,6 +69,10 @@ std::optional<StreamInputSpec> StreamInputSpec::from_metadata(const std::map<std
   if (s.measures.activity_bin_us < 1) throw std::invalid_argument("metadata 'stream_activity_bin_us' must be positive");
   if (meta.count("stream_activity_floor_us")) s.measures.activity_floor_us = integer(meta, "stream_activity_floor_us");  // absent: raw counts
   if (s.measures.activity_floor_us < 0) throw std::invalid_argument("metadata 'stream_activity_floor_us' must not be negative");
+  if (const auto g = meta.find("stream_inputs_graph"); g != meta.end()) {
+    if (g->second != "0" && g->second != "1") throw std::invalid_argument("metadata 'stream_inputs_graph' must be 0 or 1, not '" + g->second + "'");
+    s.graph = g->second == "1";
+  }
   return s;
 }
 

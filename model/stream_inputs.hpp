@@ -29,14 +29,19 @@ struct StreamInputSpec {
   static constexpr int kMaxHidden = 64;
   int hidden = 16;       // units of each of the two layers the features go through, 1..kMaxHidden
   MeasureSpec measures;  // noise and event rate, support counts, pixel activity: how they are taken
+  // The graph's output (h in Case I, the transformer's otherwise) also enters the first layer,
+  // after the features, so that the two meet in a nonlinear layer and not only at the linear
+  // classifier (metadata "stream_inputs_graph" = "1"; absent: the features alone).
+  bool graph = false;
   int features() const { return 4 + 2 * static_cast<int>(measures.support.windows()); }
+  int first_layer_inputs(int graph_width) const { return features() + (graph ? graph_width : 0); }
   bool operator==(const StreamInputSpec&) const = default;
 
   // The standard one: the noise rate's settings, the 9x9 counts over nine windows, 131 ms bins.
   static StreamInputSpec standard();
   // Metadata: "stream_inputs_hidden", "stream_noise_support_us", "stream_noise_window_us",
   // "stream_support_radius", "stream_support_windows_us", "stream_activity_bin_us" and, for scaled
-  // pixel activity, "stream_activity_floor_us" (absent: raw counts).
+  // pixel activity, "stream_activity_floor_us" (absent: raw counts), and "stream_inputs_graph".
   void to_metadata(std::map<std::string, std::string>& meta) const;
   static std::optional<StreamInputSpec> from_metadata(const std::map<std::string, std::string>& meta);  // throws std::invalid_argument
   static const std::vector<std::string>& metadata_keys();

@@ -55,7 +55,7 @@ TorchGnnTransformerImpl::TorchGnnTransformerImpl(const ModelSpec& spec, double d
   classifier_ = register_module("classifier", torch::nn::Linear(k + hidden, 2));
   if (spec.stream_inputs) {
     torch::nn::Sequential in;
-    in->push_back("linear1", torch::nn::Linear(spec.stream_inputs->features(), hidden));
+    in->push_back("linear1", torch::nn::Linear(spec.stream_inputs->first_layer_inputs(k), hidden));
     in->push_back("relu1", torch::nn::ReLU());
     in->push_back("linear2", torch::nn::Linear(hidden, hidden));
     in->push_back("relu2", torch::nn::ReLU());
@@ -114,7 +114,9 @@ torch::Tensor TorchGnnTransformerImpl::forward(const GraphTensors& g) {
     for (std::int64_t d = 0; d < g.counts.size(1); ++d) counts.push_back(g.counts.select(1, d));
     stream_features<torch::Tensor>(*spec_.stream_inputs, g.noise_rate.clamp_min(0), g.event_rate.clamp_min(0), counts.data(), g.own.clamp_min(0),
                                    g.around.clamp_min(0), features.data());
-    o = torch::cat({o, stream_inputs_->forward(torch::stack(features, 1))}, 1);
+    torch::Tensor in = torch::stack(features, 1);
+    if (spec_.stream_inputs->graph) in = torch::cat({in, o}, 1);
+    o = torch::cat({o, stream_inputs_->forward(in)}, 1);
   }
   return classifier_->forward(o);
 }

@@ -149,38 +149,40 @@ TEST(TorchTwin, EigenEqualsLibtorchWithStreamInputs) {
   const GraphTensors g = to_tensors(s);
   for (const int width : {0, 16})
     for (const int layers : {0, 2})
-      for (const int hidden : {8, 16}) {
-        torch::manual_seed(static_cast<std::uint64_t>(100 * width + 10 * layers + hidden));
-        ModelSpec spec;
-        spec.layers = layers;
-        spec.polarity = true;
-        spec.embedding = width;
-        StreamInputSpec in = StreamInputSpec::standard();
-        in.hidden = hidden;
-        spec.stream_inputs = in;
-        TorchGnnTransformer twin(spec, 0.0);
-        const GnnTransformer eigen = GnnTransformer::from_tensors(twin->export_tensors({}), "exported");
-        ASSERT_TRUE(eigen.spec().stream_inputs);
-        EXPECT_EQ(*eigen.spec().stream_inputs, in);
-        const std::vector<float> p = score_graph_samples(eigen, s);
-        const torch::Tensor expected = torch_p_real(twin, g);
-        const float* e = expected.data_ptr<float>();
-        double worst = 0;
-        for (std::size_t i = 0; i < p.size(); ++i) worst = std::max(worst, std::abs(static_cast<double>(p[i]) - e[i]));
-        EXPECT_LE(worst, 1e-5) << spec.name() << ", hidden " << hidden;
-        const auto moved_by = [&](const std::function<void(GraphSamples&)>& change) {
-          GraphSamples other = s;
-          change(other);
-          const std::vector<float> q = score_graph_samples(eigen, other);
-          double most = 0;
-          for (std::size_t i = 0; i < p.size(); ++i) most = std::max(most, std::abs(static_cast<double>(p[i]) - q[i]));
-          return most;
-        };
-        EXPECT_GT(moved_by([](GraphSamples& o) { for (auto& v : o.noise_rate) v *= 4; }), 1e-4) << "noise rate";
-        EXPECT_GT(moved_by([](GraphSamples& o) { for (auto& v : o.event_rate) v *= 4; }), 1e-4) << "event rate";
-        EXPECT_GT(moved_by([](GraphSamples& o) { for (auto& v : o.support_counts) v = static_cast<std::uint8_t>(v / 2); }), 1e-4) << "counts";
-        EXPECT_GT(moved_by([](GraphSamples& o) { for (std::size_t i = 0; i < o.activity.size(); i += 2) o.activity[i] += 50; }), 1e-4) << "activity";
-      }
+      for (const int hidden : {8, 16})
+        for (const bool graph : {false, true}) {
+          torch::manual_seed(static_cast<std::uint64_t>(1000 * graph + 100 * width + 10 * layers + hidden));
+          ModelSpec spec;
+          spec.layers = layers;
+          spec.polarity = true;
+          spec.embedding = width;
+          StreamInputSpec in = StreamInputSpec::standard();
+          in.hidden = hidden;
+          in.graph = graph;
+          spec.stream_inputs = in;
+          TorchGnnTransformer twin(spec, 0.0);
+          const GnnTransformer eigen = GnnTransformer::from_tensors(twin->export_tensors({}), "exported");
+          ASSERT_TRUE(eigen.spec().stream_inputs);
+          EXPECT_EQ(*eigen.spec().stream_inputs, in);
+          const std::vector<float> p = score_graph_samples(eigen, s);
+          const torch::Tensor expected = torch_p_real(twin, g);
+          const float* e = expected.data_ptr<float>();
+          double worst = 0;
+          for (std::size_t i = 0; i < p.size(); ++i) worst = std::max(worst, std::abs(static_cast<double>(p[i]) - e[i]));
+          EXPECT_LE(worst, 1e-5) << spec.name() << ", hidden " << hidden;
+          const auto moved_by = [&](const std::function<void(GraphSamples&)>& change) {
+            GraphSamples other = s;
+            change(other);
+            const std::vector<float> q = score_graph_samples(eigen, other);
+            double most = 0;
+            for (std::size_t i = 0; i < p.size(); ++i) most = std::max(most, std::abs(static_cast<double>(p[i]) - q[i]));
+            return most;
+          };
+          EXPECT_GT(moved_by([](GraphSamples& o) { for (auto& v : o.noise_rate) v *= 4; }), 1e-4) << "noise rate";
+          EXPECT_GT(moved_by([](GraphSamples& o) { for (auto& v : o.event_rate) v *= 4; }), 1e-4) << "event rate";
+          EXPECT_GT(moved_by([](GraphSamples& o) { for (auto& v : o.support_counts) v = static_cast<std::uint8_t>(v / 2); }), 1e-4) << "counts";
+          EXPECT_GT(moved_by([](GraphSamples& o) { for (std::size_t i = 0; i < o.activity.size(); i += 2) o.activity[i] += 50; }), 1e-4) << "activity";
+        }
   // Samples measured otherwise, or without the measures, are refused.
   ModelSpec spec;
   spec.polarity = true;
@@ -201,6 +203,12 @@ TEST(TorchTwin, EigenEqualsLibtorchWithStreamInputs) {
   other = s;
   other.activity_floor_us = 8192;
   EXPECT_NO_THROW(score_graph_samples(scaled, other));
+  // Whether the graph enters the stream inputs is part of the file, and must match the tensors.
+  TensorFile file = TorchGnnTransformer(spec, 0.0)->export_tensors({});
+  file.metadata["stream_inputs_graph"] = "2";
+  EXPECT_THROW(GnnTransformer::from_tensors(file, "exported"), ModelError);
+  file.metadata["stream_inputs_graph"] = "1";  // its first layer takes the features alone
+  EXPECT_THROW(GnnTransformer::from_tensors(file, "exported"), ModelError);
 }
 
 // Trained with stream inputs, the exported file scores as its libtorch twin does.
