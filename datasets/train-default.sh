@@ -3,10 +3,11 @@
 #   1. the diverse training set (datasets/diverse-set.sh: the benchmark set's scenes, the simulator
 #      at six geometries and three densities, the training recordings, each with its own mix of
 #      shot, leak, hot-pixel and recorded sensor noise);
-#   2. `evdenoise train` with the command stored in the model's metadata: 7Q, Case II (one encoder
-#      and one decoder layer), polarity, the stream inputs (noise and event rate, 9x9 support
-#      counts at nine windows, pixel activity) as inputs of the network: at most 120 epochs,
-#      stopping after 10 without a better validation loss (about 12 min on one thread);
+#   2. `evdenoise train` with the command stored in the model's metadata: 7Q, Case I (no
+#      transformer), polarity, the stream inputs (noise and event rate, 9x9 support counts at nine
+#      windows, pixel activity) as inputs of the network, with the graph signature joining them in
+#      their first layer (--stream-graph): at most 200 epochs, stopping after 15 without a better
+#      validation loss (about 4 min on one thread);
 #   3. its decision at an adaptive operating point (`evdenoise model operating-point ... adaptive`):
 #      a probe per 64 events, and a cost of 0.05 per logit for moving the cut from the fixed
 #      threshold of 0.55 (the best overall accuracy on the benchmark set's train split among 0.5,
@@ -24,8 +25,8 @@ cd "$(dirname "$0")/.."
 out=${1:-out/datasets}
 cli=build/app/evdenoise
 if [ ! -f "$out/diverse.h5" ]; then datasets/diverse-set.sh "$out"; fi
-"$cli" train --data "$out/diverse.h5" --quantities 7 --layers 1 --polarity --stream-inputs --adaptive --epochs 120 --batch 256 \
-  --lr 0.001 --seed 1 --patience 10 --dropout 0.1 --threads 1 --out "$out/default-trained.safetensors" | tee "$out/default-train.log"
+"$cli" train --data "$out/diverse.h5" --quantities 7 --layers 0 --polarity --stream-inputs --stream-graph --adaptive --epochs 200 --batch 256 \
+  --lr 0.001 --seed 1 --patience 15 --dropout 0.1 --threads 1 --out "$out/default-trained.safetensors" | tee "$out/default-train.log"
 "$cli" model operating-point "$out/default-trained.safetensors" adaptive --probe-every 64 --shift-cost 0.05 --threshold 0.55 \
   --out "$out/default.safetensors"
 if [ ! -f "$out/benchmark.h5" ]; then datasets/benchmark-set.sh "$out"; fi
