@@ -1,5 +1,7 @@
 #include "model/gnn_transformer.hpp"
 
+#include "model/metadata.hpp"
+
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
@@ -110,10 +112,6 @@ void GnnTransformer::build_from_tensors(const std::string& origin) {
   spec_.L = parse_int(meta, "L", origin);
   spec_.T_us = parse_int(meta, "T_us", origin);
   spec_.N_max = parse_int(meta, "N_max", origin);
-  const auto pol = meta.find("polarity");
-  if (pol != meta.end() && pol->second != "0" && pol->second != "1")
-    throw ModelError(origin + ": metadata 'polarity' = '" + pol->second + "' is not 0 or 1");
-  spec_.polarity = pol != meta.end() && pol->second == "1";
   spec_.embedding = meta.count("width") ? parse_int(meta, "width", origin) : 0;
   if (spec_.embedding != 0 && spec_.embedding != 16 && spec_.embedding != 32)
     throw ModelError(origin + ": metadata 'width' must be 16 or 32 (absent: the paper's k), not " + std::to_string(spec_.embedding));
@@ -132,6 +130,7 @@ void GnnTransformer::build_from_tensors(const std::string& origin) {
   if (spec_.N_max < 1 || spec_.N_max > 64) throw ModelError(origin + ": metadata 'N_max' must be 1..64");
   if (!(spec_.threshold >= 0.f && spec_.threshold <= 1.f)) throw ModelError(origin + ": metadata 'threshold' must be in [0, 1]");
   try {
+    spec_.polarity = metadata_flag(meta, "polarity");
     spec_.calibration = NoiseCalibration::from_metadata(meta);
     spec_.operating_point = OperatingPointParams::from_metadata(meta);
     spec_.stream_inputs = StreamInputSpec::from_metadata(meta);

@@ -42,4 +42,11 @@ double metadata_real(const std::map<std::string, std::string>& meta, const std::
   return v;
 }
 
+bool metadata_flag(const std::map<std::string, std::string>& meta, const std::string& key) {
+  const auto it = meta.find(key);
+  if (it == meta.end()) return false;
+  if (it->second != "0" && it->second != "1") throw std::invalid_argument("metadata '" + key + "' = '" + it->second + "' is not 0 or 1");
+  return it->second == "1";
+}
+
 }  // namespace evd

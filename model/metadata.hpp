@@ -18,4 +18,7 @@ std::int64_t metadata_integer(const std::map<std::string, std::string>& meta, co
 // throws std::invalid_argument when it is not a number or out of range.
 double metadata_real(const std::map<std::string, std::string>& meta, const std::string& key, double absent, double lowest, double highest);
 
+// The flag at `key`: "1" true, "0" or absent false; throws std::invalid_argument for anything else.
+bool metadata_flag(const std::map<std::string, std::string>& meta, const std::string& key);
+
 }  // namespace evd

@@ -69,10 +69,7 @@ std::optional<StreamInputSpec> StreamInputSpec::from_metadata(const std::map<std
   if (s.measures.activity_bin_us < 1) throw std::invalid_argument("metadata 'stream_activity_bin_us' must be positive");
   if (meta.count("stream_activity_floor_us")) s.measures.activity_floor_us = integer(meta, "stream_activity_floor_us");  // absent: raw counts
   if (s.measures.activity_floor_us < 0) throw std::invalid_argument("metadata 'stream_activity_floor_us' must not be negative");
-  if (const auto g = meta.find("stream_inputs_graph"); g != meta.end()) {
-    if (g->second != "0" && g->second != "1") throw std::invalid_argument("metadata 'stream_inputs_graph' must be 0 or 1, not '" + g->second + "'");
-    s.graph = g->second == "1";
-  }
+  s.graph = metadata_flag(meta, "stream_inputs_graph");
   return s;
 }
 

@@ -97,7 +97,7 @@ TEST(ModelFile, BadMetadata) {
   for (const auto& [key, value, expect] : std::vector<std::tuple<std::string, std::string, std::string>>{
            {"quantities", "5", "must be 3, 4, 6 or 7"}, {"layers", "two", "is not an integer"},
            {"N_max", "0", "'N_max' must be"}, {"threshold", "1.5", "'threshold' must be"},
-           {"width", "12", "'width' must be 16 or 32"}}) {
+           {"width", "12", "'width' must be 16 or 32"}, {"polarity", "yes", "'polarity' = 'yes' is not 0 or 1"}}) {
     TensorFile f = good_file();
     f.metadata[key] = value;
     EXPECT_NE(error_of(f).find(expect), std::string::npos) << key << ": " << error_of(f);
