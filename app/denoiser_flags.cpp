@@ -29,6 +29,7 @@ void DenoiserFlags::add_to(CLI::App& c) {
   c.add_option("--in-flight", in_flight, "chunks inside the pipeline at most (0: 32 under --overload block, of 4 x batch x shards events; 128 under shed and drop, of batch x shards)")->check(CLI::Range(0, 1 << 16))->capture_default_str();
   c.add_option("--deadline-us", deadline_us, "a partial micro-batch older than this is sent")->check(CLI::Range(0, 60'000'000))->capture_default_str();
   c.add_option("--threshold", threshold, "keep when p(real) >= this (default: the model's)")->check(CLI::Range(0.0, 1.0));
+  c.add_flag("--no-hot-pixel-memory", no_hot_pixel_memory, "decide without the model's hot-pixel memory (the removal of every event of a pixel the model keeps removing)");
   c.add_option("--overload", overload,
                "when the source outruns the pipeline (batch mode): block (wait; the default for files and pipes), shed (decide "
                "what would miss --max-latency-ms with --fallback; the default for tcp:// sources) or drop (remove it)")
@@ -69,6 +70,7 @@ DenoiserConfig DenoiserFlags::config(const Geometry& geometry) const {
   c.chunks_in_flight = in_flight;
   c.deadline = std::chrono::microseconds(deadline_us);
   c.threshold = threshold;
+  c.hot_pixel_memory = !no_hot_pixel_memory;
   const std::string policy = overload.empty() ? (live_source ? "shed" : "block") : overload;
   c.overload = policy == "shed" ? Overload::shed : policy == "drop" ? Overload::drop : Overload::block;
   c.max_latency = std::chrono::microseconds(static_cast<std::int64_t>(max_latency_ms * 1000));

@@ -24,6 +24,7 @@ struct DenoiserFlags {
   std::size_t in_flight = DenoiserConfig{}.chunks_in_flight;
   std::int64_t deadline_us = DenoiserConfig{}.deadline.count();
   float threshold = -1;
+  bool no_hot_pixel_memory = false;
   std::string overload;  // empty: shed for a network source, block otherwise
   double max_latency_ms = 20;
   std::string fallback = DenoiserConfig{}.fallback;

@@ -113,6 +113,7 @@ Runner add_model_command(CLI::App& app) {
     std::string mode = "adaptive";
     OperatingPointParams operating;
     double horizon_ms = 1000;
+    double hot_bin_ms = 524.288;  // 2^19 us
     double threshold = -1;
   };
   auto a = std::make_shared<Args>();
@@ -147,6 +148,16 @@ Runner add_model_command(CLI::App& app) {
   operating->add_option("--max-shift", a->operating.max_shift, "how many logits the cut may move from the model's threshold at most")
       ->check(CLI::Range(0.f, OperatingPointParams::kNoShiftLimit))
       ->capture_default_str();
+  operating->add_option("--hot-memory-min", a->operating.hot_memory.min_removed,
+                        "adaptive: a pixel with this many events removed by the model over its current and previous bin is held to be hot and "
+                        "its events are removed (0: no hot-pixel memory)")
+      ->check(CLI::Range(0, 65535))
+      ->capture_default_str();
+  operating->add_option("--hot-memory-bin-ms", a->hot_bin_ms, "the hot-pixel memory's bin, ms of stream time")->check(CLI::Range(0.001, 1e6))->capture_default_str();
+  operating->add_option("--hot-memory-share", a->operating.hot_memory.min_share,
+                        "the hot-pixel memory holds a pixel to be hot only when the model removed at least this share of its events over the two bins")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
   operating->add_option("--threshold", a->threshold,
                         "the fixed threshold (default: kept): the decision in MODE fixed, and on graph samples, which have no stream to adapt to")
       ->check(CLI::Range(0.0, 1.0));
@@ -155,6 +166,7 @@ Runner add_model_command(CLI::App& app) {
     if (calibrate->parsed()) return run_calibrate(a->in, a->data, a->out, a->weigh_tags, a->emphasis, a->rate_only);
     if (operating->parsed()) {
       a->operating.horizon_us = std::max<std::int64_t>(1, static_cast<std::int64_t>(std::llround(a->horizon_ms * 1000)));
+      a->operating.hot_memory.bin_us = std::max<std::int64_t>(1, static_cast<std::int64_t>(std::llround(a->hot_bin_ms * 1000)));
       const GnnTransformer m = GnnTransformer::load(a->in).with_operating_point(a->mode == "adaptive" ? std::optional(a->operating) : std::nullopt);
       TensorFile file = m.tensors();
       if (a->threshold >= 0) file.metadata["threshold"] = std::to_string(a->threshold);
@@ -163,7 +175,12 @@ Runner add_model_command(CLI::App& app) {
                                                                            measure_text(a->horizon_ms, "%g") + " --min-probes " + std::to_string(a->operating.min_probes) +
                                                                            " --update-every " + std::to_string(a->operating.update_every) +
                                                                            " --shift-cost " + measure_text(a->operating.shift_cost, "%g") +
-                                                                           " --max-shift " + measure_text(a->operating.max_shift, "%g")
+                                                                           " --max-shift " + measure_text(a->operating.max_shift, "%g") +
+                                                                           (a->operating.hot_memory.on()
+                                                                                ? " --hot-memory-min " + std::to_string(a->operating.hot_memory.min_removed) +
+                                                                                      " --hot-memory-bin-ms " + measure_text(a->hot_bin_ms, "%g") +
+                                                                                      " --hot-memory-share " + measure_text(a->operating.hot_memory.min_share, "%g")
+                                                                                : "")
                                                                      : "") +
                                               (a->threshold >= 0 ? " --threshold " + measure_text(a->threshold, "%g") : "") + " --out " + a->out;
       write_safetensors(a->out, file);

@@ -25,7 +25,8 @@ std::string exact_text(double v) {
 
 const std::vector<std::string>& OperatingPointParams::metadata_keys() {
   static const std::vector<std::string> keys{"operating_point", "probe_every", "probe_horizon_us", "probe_min", "probe_update_every",
-                                               "probe_shift_cost", "probe_max_shift"};
+                                               "probe_shift_cost", "probe_max_shift",
+                                               "hot_memory_min_removed", "hot_memory_bin_us", "hot_memory_min_share"};
   return keys;
 }
 
@@ -37,6 +38,11 @@ void OperatingPointParams::to_metadata(std::map<std::string, std::string>& meta)
   meta["probe_update_every"] = std::to_string(update_every);
   if (shift_cost != 0) meta["probe_shift_cost"] = exact_text(shift_cost);
   if (max_shift < kNoShiftLimit) meta["probe_max_shift"] = exact_text(max_shift);
+  if (hot_memory.on()) {
+    meta["hot_memory_min_removed"] = std::to_string(hot_memory.min_removed);
+    meta["hot_memory_bin_us"] = std::to_string(hot_memory.bin_us);
+    meta["hot_memory_min_share"] = exact_text(hot_memory.min_share);
+  }
 }
 
 std::optional<OperatingPointParams> OperatingPointParams::from_metadata(const std::map<std::string, std::string>& meta) {
@@ -50,6 +56,12 @@ std::optional<OperatingPointParams> OperatingPointParams::from_metadata(const st
   p.update_every = static_cast<std::uint32_t>(std::min<std::uint64_t>(parse_positive(meta, "probe_update_every"), 1u << 30));
   p.shift_cost = metadata_real(meta, "probe_shift_cost", 0.0, 0.0, 1.0);
   p.max_shift = static_cast<float>(metadata_real(meta, "probe_max_shift", kNoShiftLimit, 0.0, kNoShiftLimit));
+  if (meta.count("hot_memory_min_removed")) {
+    const char* what = "the model has a hot-pixel memory";
+    p.hot_memory.min_removed = static_cast<std::uint32_t>(metadata_integer(meta, "hot_memory_min_removed", what, 1, 65535));
+    p.hot_memory.bin_us = metadata_integer(meta, "hot_memory_bin_us", what, 1, std::int64_t{1} << 40);
+    p.hot_memory.min_share = metadata_real(meta, "hot_memory_min_share", 0.0, 0.0, 1.0);
+  }
   return p;
 }
 

@@ -11,6 +11,17 @@
 
 namespace evd {
 
+// After the cut: a pixel that had at least `min_removed` of its events removed by the model over
+// its current and previous bin of `bin_us`, and at least `min_share` of them, is held to be hot,
+// and its events are removed (stages/hot_pixel_memory.hpp). min_removed 0: off.
+struct HotPixelMemoryParams {
+  std::uint32_t min_removed = 0;
+  std::int64_t bin_us = std::int64_t{1} << 19;
+  double min_share = 0;
+  bool on() const { return min_removed > 0; }
+  bool operator==(const HotPixelMemoryParams&) const = default;
+};
+
 struct OperatingPointParams {
   std::uint32_t probe_every = 16;      // a probe before every this many valid events
   std::int64_t horizon_us = 1'000'000; // the histograms' memory: weights fall by e per horizon
@@ -23,10 +34,13 @@ struct OperatingPointParams {
   static constexpr float kNoShiftLimit = 32.f;  // the whole logit range: no bound
   double shift_cost = 0;
   float max_shift = kNoShiftLimit;
+  HotPixelMemoryParams hot_memory{};
   bool operator==(const OperatingPointParams&) const = default;
 
   // Model metadata: "operating_point" = "adaptive", "probe_every", "probe_horizon_us",
-  // "probe_min", "probe_update_every", "probe_shift_cost" and "probe_max_shift" (both optional).
+  // "probe_min", "probe_update_every", "probe_shift_cost" and "probe_max_shift" (both optional),
+  // and with a hot-pixel memory "hot_memory_min_removed", "hot_memory_bin_us" and
+  // "hot_memory_min_share" (absent: none).
   void to_metadata(std::map<std::string, std::string>& meta) const;
   // std::nullopt when the model has a fixed threshold ("operating_point" absent or "fixed");
   // throws std::invalid_argument on bad values.

@@ -28,6 +28,7 @@
 #include "pipeline/shed_rule.hpp"
 #include "pipeline/time_inside.hpp"
 #include "stages/adaptive_threshold.hpp"
+#include "stages/hot_pixel_memory.hpp"
 #include "stages/work_chunk.hpp"
 #include <evdenoise/event_filter.hpp>
 #include "stages/shard_stage.hpp"
@@ -85,6 +86,7 @@ struct Denoiser::Impl {
   // serial deliver node decides at the threshold they set (in order, under no lock of its own).
   std::optional<OperatingPointParams> operating_point;
   std::unique_ptr<AdaptiveThreshold> adaptive;
+  std::unique_ptr<HotPixelMemory> hot_memory;  // after the cut, in stream order
   std::uint64_t valid_seen = 0;
   std::uint32_t events_to_next_probe = 0;
   std::int64_t last_probe_t = 0;
@@ -204,6 +206,8 @@ struct Denoiser::Impl {
         operating_point = spec.operating_point;
         const float p = std::clamp(threshold, 1e-6f, 1.f - 1e-6f);
         adaptive = std::make_unique<AdaptiveThreshold>(*operating_point, std::log(p / (1.f - p)));
+        if (operating_point->hot_memory.on() && config.hot_pixel_memory)
+          hot_memory = std::make_unique<HotPixelMemory>(config.geometry, operating_point->hot_memory);
       }
     }
     if (config.overload == Overload::shed) fallback = make_filter(config.fallback, config.geometry);
@@ -297,6 +301,11 @@ struct Denoiser::Impl {
         d.keep = adaptive->decide(z, [&c, i] { return c.events[i].t; });
         // The score whose 0.5 is the decision: p(real) against this stream's operating point.
         d.score = 1.f / (1.f + std::exp(cut - std::clamp(z, -AdaptiveThreshold::kLogitRange, AdaptiveThreshold::kLogitRange)));
+        if (hot_memory && !hot_memory->decide(c.events[i], d.keep) && d.keep) {
+          // Removed for its pixel: below every kept event, in the order of the model's scores.
+          d.keep = false;
+          d.score *= 0.5f;
+        }
       }
       if (j < c.probes.size()) adaptive->probe(c.probe_scores[j], c.probes[j].weight_us);
       from = to;

@@ -2,7 +2,7 @@
 # the lab's stages that make labelled data.
 # The core: the pipeline's stages and the classical filters.
 add_library(evdenoise_stages STATIC
-  neighbourhood_index.cpp graph_builder.cpp shard_stage.cpp noise_rate.cpp support_counts.cpp adaptive_threshold.cpp probe.cpp pixel_activity.cpp stream_measures.cpp event_measures.cpp
+  neighbourhood_index.cpp graph_builder.cpp shard_stage.cpp noise_rate.cpp support_counts.cpp adaptive_threshold.cpp hot_pixel_memory.cpp probe.cpp pixel_activity.cpp stream_measures.cpp event_measures.cpp
   filters/event_filter.cpp filters/neighbour_support.cpp filters/liu.cpp filters/khodamoradi.cpp
   filters/yang.cpp filters/refractory.cpp filters/hotpixel.cpp)
 target_include_directories(evdenoise_stages PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)

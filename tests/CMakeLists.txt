@@ -32,6 +32,7 @@ add_executable(evdenoise_tests
   stages/support_counts_test.cpp
   stages/time_base_test.cpp
   stages/adaptive_threshold_test.cpp
+  stages/hot_pixel_memory_test.cpp
   stages/pixel_activity_test.cpp
   stages/metrics_test.cpp
   stages/filters_test.cpp

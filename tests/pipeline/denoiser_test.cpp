@@ -16,6 +16,7 @@
 #include <evdenoise/reader.hpp>
 #include <evdenoise/denoiser.hpp>
 #include "stages/adaptive_threshold.hpp"
+#include "stages/hot_pixel_memory.hpp"
 #include "stages/graph_sampling.hpp"
 #include "stages/noise_rate.hpp"
 #include "stages/support_counts.hpp"
@@ -264,6 +265,43 @@ TEST(Denoiser, AdaptiveOperatingPointIsAReplayOfItsProbesForEverySetting) {
   given.threshold = threshold;
   const auto at_given = run(adaptive, events, given, 97);
   for (std::size_t i = 0; i < events.size(); ++i) ASSERT_EQ(at_given[i].score, raw[i].score);
+}
+
+// A hot-pixel memory after the cut: the decisions of the adaptive operating point without it,
+// replayed through the memory in stream order, for every setting; without it, the same model
+// decides as before.
+TEST(Denoiser, HotPixelMemoryIsAReplayOfTheCutsDecisionsForEverySetting) {
+  const Geometry g{48, 32};
+  auto events = test::crowded_stream(g, 3000, 25);
+  for (std::size_t i = 0; i < events.size(); i += 3) events[i].x = 5, events[i].y = 7;  // a busy pixel
+  ModelSpec spec;
+  spec.T_us = 4000;
+  OperatingPointParams op{4, 20'000, 16, 32};
+  const auto cut_alone = std::make_shared<const GnnTransformer>(GnnTransformer::random(spec, 9).with_operating_point(op));
+  op.hot_memory.min_removed = 3;
+  op.hot_memory.bin_us = 10'000;
+  op.hot_memory.min_share = 0.3;
+  const auto with_memory = std::make_shared<const GnnTransformer>(cut_alone->with_operating_point(op));
+  DenoiserConfig one;
+  one.geometry = g;
+  one.threads = one.shards = 1;
+  const auto cut = run(cut_alone, events, one, 97);
+  HotPixelMemory memory(g, op.hot_memory);
+  std::vector<float> scores;
+  std::vector<std::uint8_t> keeps;
+  std::size_t removed_for_the_pixel = 0;
+  for (std::size_t i = 0; i < events.size(); ++i) {
+    const bool keep = memory.decide(events[i], cut[i].keep);
+    removed_for_the_pixel += cut[i].keep && !keep;
+    keeps.push_back(keep);
+    scores.push_back(cut[i].keep && !keep ? cut[i].score * 0.5f : cut[i].score);
+  }
+  EXPECT_GT(removed_for_the_pixel, 20u);
+  expect_scores_for_every_setting(with_memory, events, g, scores, &keeps);
+  DenoiserConfig without = one;
+  without.hot_pixel_memory = false;
+  const auto off = run(with_memory, events, without, 97);
+  for (std::size_t i = 0; i < events.size(); ++i) ASSERT_EQ(off[i].score, cut[i].score) << "event " << i;
 }
 
 // A model with stream inputs reads the rates, support counts and pixel activity the pipeline

@@ -83,6 +83,8 @@ struct DenoiserConfig {
   int shards = 0;       // 0: one per thread in batch mode, one in sequential mode
   int tile_width = 32;  // columns per tile
   float threshold = -1; // < 0: the model's own
+  // A model's hot-pixel memory (stages/hot_pixel_memory.hpp), where its operating point has one.
+  bool hot_pixel_memory = true;
   // 0: 32 under block, enough for the caller, which helps the workers until the graph is empty,
   // to leave them a long stretch of work before it does (measured on 2 cores: 16 chunks of 256
   // cost a tenth of the throughput that 32 of 512 give, which 32 of 2048 raise by a sixth). 128
