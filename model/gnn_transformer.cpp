@@ -46,7 +46,8 @@ int parse_int(const std::map<std::string, std::string>& meta, const std::string&
 std::string ModelSpec::name() const {
   return std::to_string(quantities) + "Q, " + std::to_string(layers) + " layer" + (layers == 1 ? "" : "s") + (polarity ? ", polarity" : "") +
          (embedding > 0 ? ", width " + std::to_string(embedding) : "") + (stream_inputs ? (stream_inputs->graph ? ", stream inputs with the graph" : ", stream inputs") : "") + (calibration ? ", noise-calibrated" : "") +
-         (calibration && calibration->support.windows() > 0 ? " with support counts" : "") + (operating_point ? ", adaptive operating point" : "");
+         (calibration && calibration->support.windows() > 0 ? " with support counts" : "") + (operating_point ? ", adaptive operating point" : "") +
+         (operating_point && operating_point->hot_memory.on() ? " with a hot-pixel memory" : "");
 }
 
 MeasureSpec ModelSpec::measures() const {

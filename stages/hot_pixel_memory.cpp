@@ -7,7 +7,7 @@
 namespace evd {
 
 HotPixelMemory::HotPixelMemory(const Geometry& geometry, const HotPixelMemoryParams& params)
-    : geometry_(geometry), params_(params) {
+    : geometry_(geometry), params_(params), min_removed_(static_cast<double>(params.min_removed)), min_share_(params.min_share) {
   if (!geometry.known()) throw std::invalid_argument("hot-pixel memory: the sensor's geometry is needed");
   if (!params.on()) throw std::invalid_argument("hot-pixel memory: min_removed must be at least 1");
   if (params.bin_us < 1) throw std::invalid_argument("hot-pixel memory: the bin must be at least 1 us");
@@ -15,14 +15,20 @@ HotPixelMemory::HotPixelMemory(const Geometry& geometry, const HotPixelMemoryPar
   cells_.resize(static_cast<std::size_t>(geometry.width) * static_cast<std::size_t>(geometry.height));
 }
 
-bool HotPixelMemory::decide(const Event& e, bool model_keep) {
-  if (!geometry_.contains(e.x, e.y)) return model_keep;
+std::uint32_t HotPixelMemory::enter_bin(std::int64_t t) {
   if (!started_) {
     started_ = true;
-    first_t_ = e.t;
+    first_t_ = t;
   }
-  const std::int64_t since = std::max<std::int64_t>(0, e.t - first_t_);
-  const auto bin = static_cast<std::uint32_t>(std::min<std::int64_t>(since / params_.bin_us + 2, std::numeric_limits<std::uint32_t>::max()));
+  const std::int64_t n = std::max<std::int64_t>(0, t - first_t_) / params_.bin_us;
+  bin_end_ = first_t_ + (n + 1) * params_.bin_us;
+  bin_ = static_cast<std::uint32_t>(std::min<std::int64_t>(n + 2, std::numeric_limits<std::uint32_t>::max()));
+  return bin_;
+}
+
+bool HotPixelMemory::decide(const Event& e, bool model_keep) {
+  if (!geometry_.contains(e.x, e.y)) return model_keep;
+  const std::uint32_t bin = started_ && e.t < bin_end_ ? bin_ : enter_bin(e.t);
   Cell& c = cells_[static_cast<std::size_t>(e.y) * static_cast<std::size_t>(geometry_.width) + static_cast<std::size_t>(e.x)];
   if (c.bin != bin) {
     const bool next = c.bin + 1 == bin;
@@ -38,7 +44,7 @@ bool HotPixelMemory::decide(const Event& e, bool model_keep) {
     if (c.removed_current < kMost) ++c.removed_current;
     return false;
   }
-  return !(removed >= params_.min_removed && removed >= params_.min_share * all);
+  return !(removed >= min_removed_ && removed >= min_share_ * all);
 }
 
 }  // namespace evd

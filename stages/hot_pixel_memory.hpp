@@ -14,8 +14,9 @@
 // removes are not counted as removed, so that a pixel is released once the model stops removing
 // its events.
 //
-// Promises: fed in stream order, the same events and decisions give the same results; an event's
-// result depends only on the events before it. Events outside the geometry pass unchanged.
+// Promises: fed in stream order, the same events and decisions give the same results (an event
+// earlier than the one before it counts in that one's bin); an event's result depends only on
+// the events before it. Events outside the geometry pass unchanged.
 #pragma once
 
 #include <cstdint>
@@ -40,10 +41,15 @@ class HotPixelMemory {
     std::uint32_t bin = 0;  // the bin the `current` counts are of, from 2 before the first event's: 0 is never
     std::uint16_t removed_current = 0, removed_previous = 0, all_current = 0, all_previous = 0;
   };
+  std::uint32_t enter_bin(std::int64_t t);  // the bin of t, past the last event's or the first event's
+
   Geometry geometry_;
   HotPixelMemoryParams params_;
+  double min_removed_, min_share_;
   bool started_ = false;
   std::int64_t first_t_ = 0;
+  std::int64_t bin_end_ = 0;  // where the last event's bin ends: until then, no division
+  std::uint32_t bin_ = 0;
   std::vector<Cell> cells_;
 };
 
