@@ -7,7 +7,7 @@
 namespace evd {
 
 HotPixelMemory::HotPixelMemory(const Geometry& geometry, const HotPixelMemoryParams& params)
-    : geometry_(geometry), params_(params), min_removed_(static_cast<double>(params.min_removed)), min_share_(params.min_share) {
+    : geometry_(geometry), params_(params) {
   if (!geometry.known()) throw std::invalid_argument("hot-pixel memory: the sensor's geometry is needed");
   if (!params.on()) throw std::invalid_argument("hot-pixel memory: min_removed must be at least 1");
   if (params.bin_us < 1) throw std::invalid_argument("hot-pixel memory: the bin must be at least 1 us");
@@ -44,7 +44,7 @@ bool HotPixelMemory::decide(const Event& e, bool model_keep) {
     if (c.removed_current < kMost) ++c.removed_current;
     return false;
   }
-  return !(removed >= min_removed_ && removed >= min_share_ * all);
+  return !(removed >= params_.min_removed && removed >= params_.min_share * all);
 }
 
 }  // namespace evd

@@ -45,7 +45,6 @@ class HotPixelMemory {
 
   Geometry geometry_;
   HotPixelMemoryParams params_;
-  double min_removed_, min_share_;
   bool started_ = false;
   std::int64_t first_t_ = 0;
   std::int64_t bin_end_ = 0;  // where the last event's bin ends: until then, no division
