@@ -12,6 +12,7 @@
 #include "model/gnn_transformer.hpp"
 #include "stages/adaptive_threshold.hpp"
 #include "stages/graph_builder.hpp"
+#include "stages/hot_pixel_memory.hpp"
 #include "stages/noise_rate.hpp"
 #include "stages/pixel_activity.hpp"
 #include "stages/stream_measures.hpp"
@@ -157,6 +158,25 @@ void BM_AdaptiveThreshold(benchmark::State& state) {
   state.SetItemsProcessed(static_cast<std::int64_t>(events.size() * state.iterations()));
 }
 BENCHMARK(BM_AdaptiveThreshold)->Unit(benchmark::kMillisecond);
+
+// The hot-pixel memory after the cut, per event in stream order: the shipped file's settings, the
+// recording's events, a third of them removed by the model.
+void BM_HotPixelMemory(benchmark::State& state) {
+  const auto& events = recording();
+  evd::HotPixelMemoryParams params = evd::bench::shipped_model().spec().operating_point.value_or(evd::OperatingPointParams{}).hot_memory;
+  if (!params.on()) params = {40, 524'288, 0.35};
+  std::vector<std::uint8_t> keep(events.size());
+  std::uint32_t seed = 1;
+  for (auto& k : keep) k = ((seed = seed * 1664525u + 1013904223u) >> 8) % 3 != 0;
+  std::size_t kept = 0;
+  for (auto _ : state) {
+    evd::HotPixelMemory memory(kGeometry, params);
+    for (std::size_t i = 0; i < events.size(); ++i) kept += memory.decide(events[i], keep[i] != 0);
+  }
+  benchmark::DoNotOptimize(kept);
+  state.SetItemsProcessed(static_cast<std::int64_t>(events.size() * state.iterations()));
+}
+BENCHMARK(BM_HotPixelMemory)->Unit(benchmark::kMillisecond);
 
 // Arguments: batch size, and 1 for the shipped model's form (what it reads beside its graph).
 void BM_Inference(benchmark::State& state) {

@@ -301,15 +301,21 @@ struct Denoiser::Impl {
         d.keep = adaptive->decide(z, [&c, i] { return c.events[i].t; });
         // The score whose 0.5 is the decision: p(real) against this stream's operating point.
         d.score = 1.f / (1.f + std::exp(cut - std::clamp(z, -AdaptiveThreshold::kLogitRange, AdaptiveThreshold::kLogitRange)));
-        if (hot_memory && !hot_memory->decide(c.events[i], d.keep) && d.keep) {
+      }
+      if (j < c.probes.size()) adaptive->probe(c.probe_scores[j], c.probes[j].weight_us);
+      from = to;
+    }
+    // The memory's own pass, in a loop of its own: the pixels' cells are random reads, which a
+    // short loop keeps many of under way at once.
+    if (hot_memory)
+      for (std::size_t i = 0; i < n; ++i) {
+        Decision& d = c.decisions[i];
+        if (d.valid && !hot_memory->decide(c.events[i], d.keep) && d.keep) {
           // Removed for its pixel: below every kept event, in the order of the model's scores.
           d.keep = false;
           d.score *= 0.5f;
         }
       }
-      if (j < c.probes.size()) adaptive->probe(c.probe_scores[j], c.probes[j].weight_us);
-      from = to;
-    }
   }
 
   void finish(const WorkChunkPtr& c) {

@@ -1,7 +1,6 @@
 #include "stages/hot_pixel_memory.hpp"
 
 #include <algorithm>
-#include <limits>
 #include <stdexcept>
 
 namespace evd {
@@ -15,36 +14,19 @@ HotPixelMemory::HotPixelMemory(const Geometry& geometry, const HotPixelMemoryPar
   cells_.resize(static_cast<std::size_t>(geometry.width) * static_cast<std::size_t>(geometry.height));
 }
 
-std::uint32_t HotPixelMemory::enter_bin(std::int64_t t) {
+void HotPixelMemory::enter_bin(std::int64_t t) {
   if (!started_) {
     started_ = true;
     first_t_ = t;
   }
   const std::int64_t n = std::max<std::int64_t>(0, t - first_t_) / params_.bin_us;
+  const std::int64_t steps = n - bin_;
+  bin_ = n;
   bin_end_ = first_t_ + (n + 1) * params_.bin_us;
-  bin_ = static_cast<std::uint32_t>(std::min<std::int64_t>(n + 2, std::numeric_limits<std::uint32_t>::max()));
-  return bin_;
-}
-
-bool HotPixelMemory::decide(const Event& e, bool model_keep) {
-  if (!geometry_.contains(e.x, e.y)) return model_keep;
-  const std::uint32_t bin = started_ && e.t < bin_end_ ? bin_ : enter_bin(e.t);
-  Cell& c = cells_[static_cast<std::size_t>(e.y) * static_cast<std::size_t>(geometry_.width) + static_cast<std::size_t>(e.x)];
-  if (c.bin != bin) {
-    const bool next = c.bin + 1 == bin;
-    c.removed_previous = next ? c.removed_current : 0;
-    c.all_previous = next ? c.all_current : 0;
-    c.removed_current = c.all_current = 0;
-    c.bin = bin;
-  }
-  constexpr std::uint16_t kMost = std::numeric_limits<std::uint16_t>::max();
-  const double removed = static_cast<double>(c.removed_current) + c.removed_previous, all = static_cast<double>(c.all_current) + c.all_previous;
-  if (c.all_current < kMost) ++c.all_current;
-  if (!model_keep) {
-    if (c.removed_current < kMost) ++c.removed_current;
-    return false;
-  }
-  return !(removed >= params_.min_removed && removed >= params_.min_share * all);
+  if (steps <= 0) return;
+  // The previous bin's counts are forgotten; the current ones become the previous (or, after a
+  // gap of two bins or more, are forgotten too).
+  for (Cell& c : cells_) c = steps == 1 ? Cell{0, c.removed_current, 0, c.all_current} : Cell{};
 }
 
 }  // namespace evd

@@ -20,6 +20,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include <evdenoise/event.hpp>
@@ -33,22 +34,36 @@ class HotPixelMemory {
   HotPixelMemory(const Geometry& geometry, const HotPixelMemoryParams& params);
 
   // The decision for the stream's next event `e`, given the model's: false when the model removed
-  // it or its pixel is held to be hot.
-  bool decide(const Event& e, bool model_keep);
+  // it or its pixel is held to be hot. Inline and with no branch on the cell, so that a loop over a
+  // chunk's events has many cells' loads under way at once.
+  bool decide(const Event& e, bool model_keep) {
+    if (!geometry_.contains(e.x, e.y)) return model_keep;
+    if (e.t >= bin_end_) [[unlikely]] enter_bin(e.t);
+    Cell& c = cells_[static_cast<std::size_t>(e.y) * static_cast<std::size_t>(geometry_.width) + static_cast<std::size_t>(e.x)];
+    const double removed = static_cast<double>(c.removed_current) + c.removed_previous, all = static_cast<double>(c.all_current) + c.all_previous;
+    c.all_current = static_cast<std::uint16_t>(c.all_current + (c.all_current < kMost));
+    c.removed_current = static_cast<std::uint16_t>(c.removed_current + (!model_keep & (c.removed_current < kMost)));
+    return model_keep & !(removed >= params_.min_removed && removed >= params_.min_share * all);
+  }
 
  private:
+  // 8 bytes a pixel, read and written once per event in the pipeline's serial sink. The bins turn
+  // over for the whole sensor at once, in one pass over the cells (720 KB for a DAVIS346, once per
+  // 0.52 s of stream with the shipped settings), so that a cell needs no bin of its own and a
+  // decision no branch on its contents. Counts saturate at 65535.
   struct Cell {
-    std::uint32_t bin = 0;  // the bin the `current` counts are of, from 2 before the first event's: 0 is never
     std::uint16_t removed_current = 0, removed_previous = 0, all_current = 0, all_previous = 0;
   };
-  std::uint32_t enter_bin(std::int64_t t);  // the bin of t, past the last event's or the first event's
+  static constexpr std::uint16_t kMost = std::numeric_limits<std::uint16_t>::max();
+  void enter_bin(std::int64_t t);  // the bin of t, past the last event's or the first event's
 
   Geometry geometry_;
   HotPixelMemoryParams params_;
   bool started_ = false;
   std::int64_t first_t_ = 0;
-  std::int64_t bin_end_ = 0;  // where the last event's bin ends: until then, no division
-  std::uint32_t bin_ = 0;
+  // Where the last event's bin ends: until then, no division (before the first event: at once).
+  std::int64_t bin_end_ = std::numeric_limits<std::int64_t>::min();
+  std::int64_t bin_ = 0;      // the last event's bin, counted from the first event's
   std::vector<Cell> cells_;
 };
 

@@ -2,7 +2,9 @@
 // other events while that lasts, and only then; what it removes itself does not count.
 #include <gtest/gtest.h>
 
+#include <random>
 #include <stdexcept>
+#include <vector>
 
 #include "model/gnn_transformer.hpp"
 #include "stages/hot_pixel_memory.hpp"
@@ -51,6 +53,43 @@ TEST(HotPixelMemory, APixelTheModelMostlyKeepsIsTheModelsCall) {
   EXPECT_TRUE(memory.decide(next(), true)) << "3 removed, but of 9";
   for (int i = 0; i < 4; ++i) memory.decide(next(), false);
   EXPECT_FALSE(memory.decide(next(), true)) << "7 removed of 14: half";
+}
+
+// The memory's promise spelled out the slow way: per event, the pixel's earlier events in the
+// event's bin and the one before it, bins counted from the first event's and never going back.
+TEST(HotPixelMemory, DecidesAsCountingEachPixelsPastDoes) {
+  const Geometry g{5, 3};
+  for (const std::uint64_t seed : {1u, 2u, 3u, 4u}) {
+    std::mt19937_64 rng(seed);
+    const HotPixelMemoryParams p = params(1 + static_cast<std::uint32_t>(seed % 3), 400, seed % 2 ? 0.0 : 0.5);
+    HotPixelMemory memory(g, p);
+    struct Past {
+      int pixel;
+      std::int64_t bin;
+      bool removed;  // by the model
+    };
+    std::vector<Past> past;
+    std::int64_t t = 1000, first = -1, bin = 0;
+    for (int i = 0; i < 3000; ++i) {
+      // Mostly small steps, sometimes a gap of one or several bins, sometimes a step back.
+      const int kind = static_cast<int>(rng() % 100);
+      t += kind < 3 ? static_cast<std::int64_t>(rng() % 2000) : kind < 6 ? -static_cast<std::int64_t>(rng() % 50) : static_cast<std::int64_t>(rng() % 20);
+      const int x = static_cast<int>(rng() % 5), y = static_cast<int>(rng() % 3), pixel = y * 5 + x;
+      const bool model_keep = rng() % 3 != 0;
+      if (first < 0) first = t;
+      bin = std::max(bin, std::max<std::int64_t>(0, t - first) / p.bin_us);
+      double removed = 0, all = 0;
+      for (const Past& q : past)
+        if (q.pixel == pixel && q.bin >= bin - 1) {
+          all += 1;
+          removed += q.removed;
+        }
+      const bool expected = model_keep && !(removed >= p.min_removed && removed >= p.min_share * all);
+      ASSERT_EQ(memory.decide(Event{t, static_cast<std::int16_t>(x), static_cast<std::int16_t>(y), 1}, model_keep), expected)
+          << "seed " << seed << ", event " << i;
+      past.push_back({pixel, bin, !model_keep});
+    }
+  }
 }
 
 TEST(HotPixelMemory, RefusesWhatCannotWork) {
