@@ -63,7 +63,14 @@ if(EVD_BUILD_EXAMPLES)
   # What an embedding program links: the example that denoises a file, built against evdenoise::evdenoise.
   target_compile_definitions(evdenoise_tests PRIVATE EVD_EMBEDDING_EXAMPLE_PATH="$<TARGET_FILE:denoise_file>")
 endif()
-gtest_discover_tests(evdenoise_tests DISCOVERY_TIMEOUT 60 PROPERTIES SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
+# The tests that hold the pipeline to the wall clock (shedding, deadlines, time-outs) run alone:
+# `ctest -j2` would otherwise run another test on the second of two cores beside them, and a
+# pause that the test means to be calm is then not.
+set(EVD_WALL_CLOCK_TESTS "Denoiser.*Shed*:Denoiser.*Deadline*:Denoiser.*Lateness*:Denoiser.*Budget*:Denoiser.*Overload*:NetworkStream.*Stalled*:NetworkStream.*TimesOut*")
+gtest_discover_tests(evdenoise_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "-${EVD_WALL_CLOCK_TESTS}"
+  PROPERTIES SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
+gtest_discover_tests(evdenoise_tests DISCOVERY_TIMEOUT 60 TEST_FILTER "${EVD_WALL_CLOCK_TESTS}"
+  PROPERTIES SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]" RUN_SERIAL TRUE)
 
 # Allocations counted: a program of its own, since it replaces operator new for the whole process.
 add_executable(evdenoise_allocation_tests support.cpp pipeline/allocation_test.cpp)
