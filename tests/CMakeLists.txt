@@ -41,6 +41,7 @@ add_executable(evdenoise_tests
   pipeline/time_inside_test.cpp
   pipeline/shed_rule_test.cpp
   pipeline/embedding_api_test.cpp
+  pipeline/shipped_model_quality_test.cpp
   pipeline/evaluation_test.cpp
   app/programs_test.cpp
   app/live_streams_test.cpp)
