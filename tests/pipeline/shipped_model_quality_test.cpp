@@ -2,8 +2,8 @@
 // features, the operating point or the hot-pixel memory that costs accuracy fails here rather
 // than in the next evaluation run. Training data only: a training recording with this
 // project's own injected noise (the mid mix of datasets/generalization.sh, a seed no script
-// uses), against the STCF setting a user would tune on the training recordings, and a
-// simulated scene long enough for the hot-pixel memory to act.
+// uses), against the STCF setting a user would tune on the training recordings; and another
+// looped to 2 s, long enough for the hot-pixel memory to act.
 #include <gtest/gtest.h>
 
 #include <cstdio>
