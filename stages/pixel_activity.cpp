@@ -25,9 +25,10 @@ PixelActivity::PixelActivity(const Geometry& geometry, std::int64_t bin_us, std:
 }
 
 // Events come in time order, so nearly all fall in the bin of the one before: a compare instead
-// of a 64-bit division per event, inline; the move to a new bin is out of line.
+// of a 64-bit division per event, inline; the move to a new bin is out of line. An event earlier
+// than the bin (out of order) counts in it.
 __attribute__((always_inline)) inline std::uint32_t PixelActivity::bin_at(std::int64_t t) {
-  if (started_ && t >= bin_from_ && t < bin_to_) return bin_;
+  if (started_ && t < bin_to_) return bin_;
   return enter_bin(t);
 }
 
@@ -38,9 +39,16 @@ std::uint32_t PixelActivity::enter_bin(std::int64_t t) {
     first_t_ = t;
     started_ = true;
   }
-  bin_from_ = b * bin_us_;
-  bin_to_ = bin_from_ + bin_us_;
-  bin_ = static_cast<std::uint32_t>(b - first_bin_);
+  const auto bin = static_cast<std::uint32_t>(b - first_bin_);
+  // The cells turn over: the current counts become the previous ones, or after a gap of two bins
+  // or more nothing is left. The first event's bin finds them empty.
+  if (bin == bin_ + 1) {
+    for (Cell& c : cells_) c = Cell{0, c.current};
+  } else if (bin > bin_ + 1) {
+    std::fill(cells_.begin(), cells_.end(), Cell{});
+  }
+  bin_to_ = (b + 1) * bin_us_;
+  bin_ = bin;
   return bin_;
 }
 
@@ -57,24 +65,19 @@ float PixelActivity::scaled_at(std::int64_t t, std::uint32_t bin) const {
 
 // Inlined into both callers. The 3x3 block as three rows of four cells, in 4-lane vectors (SSE2,
 // the baseline): a cell's count and the maximum over the eight neighbours without a branch or a
-// compare chain per cell, which profiles put at half of this stage. The fourth cell of each row is
-// read (the padding and one spare cell at the end make it exist) and masked out.
-__attribute__((always_inline)) inline void PixelActivity::values(std::size_t at, std::uint32_t bin, float scale, float& own, float& around) const {
+// compare chain per cell. The fourth cell of each row is read (the padding and one spare cell at
+// the end make it exist) and masked out.
+__attribute__((always_inline)) inline void PixelActivity::values(std::size_t at, std::uint32_t bins_later, float scale, float& own, float& around) const {
   using U4 = std::uint32_t __attribute__((vector_size(16)));
   using I4 = std::int32_t __attribute__((vector_size(16)));
-  static_assert(sizeof(Cell) == 8 && offsetof(Cell, bin) == 0 && offsetof(Cell, current) == 4 && offsetof(Cell, previous) == 6);
-  const U4 now = U4{} + bin;
-  // A row's four cells: bins in the even words, current | previous << 16 in the odd ones.
+  static_assert(sizeof(Cell) == 4 && offsetof(Cell, current) == 0 && offsetof(Cell, previous) == 2);
+  // Which of a cell's two counts are still in the window read: all ones or zero.
+  const U4 take_current = U4{} + (bins_later <= 1 ? 0xffffu : 0u), take_previous = U4{} + (bins_later == 0 ? 0xffffu : 0u);
+  // A row's four cells: current | previous << 16 in each word.
   const auto row_counts = [&](const Cell* first) {
-    U4 lo, hi;
-    std::memcpy(&lo, first, 16);
-    std::memcpy(&hi, first + 2, 16);
-    const U4 bins = __builtin_shufflevector(lo, hi, 0, 2, 4, 6);
-    const U4 packed = __builtin_shufflevector(lo, hi, 1, 3, 5, 7);
-    const U4 behind = now - bins;  // 0: this bin, 1: the one before, else older (or never)
-    const U4 current = packed & 0xffffu, previous = packed >> 16;
-    // A true compare is all ones: masks, not branches (which cells count is unpredictable).
-    return (I4)((current & (U4)(behind <= 1u)) + (previous & (U4)(behind == 0u)));
+    U4 packed;
+    std::memcpy(&packed, first, 16);
+    return (I4)((packed & take_current) + ((packed >> 16) & take_previous));
   };
   const I4 above = row_counts(&cells_[at - stride_ - 1]), row = row_counts(&cells_[at - 1]), below = row_counts(&cells_[at + stride_ - 1]);
   own = static_cast<float>(row[1]) * scale;
@@ -110,13 +113,8 @@ EVD_CLONED_PER_ISA void PixelActivity::measure(std::span<const Event> events, st
     }
     const std::uint32_t bin = bin_at(e.t);
     const std::size_t at = cell_of(e.x, e.y);
-    values(at, bin, scale_at(e.t, bin), own[i], around[i]);
+    values(at, 0, scale_at(e.t, bin), own[i], around[i]);
     Cell& c = cells_[at];
-    if (c.bin != bin) {
-      c.previous = c.bin == bin - 1 ? c.current : 0;
-      c.current = 0;
-      c.bin = bin;
-    }
     if (c.current != 0xffff) ++c.current;
   }
 }
@@ -128,8 +126,8 @@ void PixelActivity::measure_probe(const Event& e, float& own, float& around) con
     own = around = 0.f;
     return;
   }
-  const auto bin = e.t >= bin_from_ && e.t < bin_to_ ? bin_ : static_cast<std::uint32_t>(bin_of(e.t, bin_us_) - first_bin_);
-  values(cell_of(e.x, e.y), bin, scale_at(e.t, bin), own, around);
+  const auto bin = e.t < bin_to_ ? bin_ : static_cast<std::uint32_t>(bin_of(e.t, bin_us_) - first_bin_);
+  values(cell_of(e.x, e.y), bin - bin_, scale_at(e.t, bin), own, around);
 }
 
 }  // namespace evd

@@ -15,7 +15,8 @@
 //
 // Promises: an event's values depend on the events before it in stream order and on nothing after
 // it; a probe (measure_probe) reads without counting. Events outside the geometry get 0 and
-// change nothing.
+// change nothing. Events come in time order (an event earlier than the bin of the one before it
+// counts in that bin).
 #pragma once
 
 #include <cstdint>
@@ -41,25 +42,27 @@ class PixelActivity {
   void prefetch(const Event& e) const;
 
  private:
-  // 8 bytes a pixel, so that a 3x3 block spans three cache lines. Bins are counted from two
-  // before the first event's, so that 0 means never; counts saturate at 65535.
+  // 4 bytes a pixel: a 3x3 block is three 16-byte reads. The bins turn over for the whole sensor
+  // at once (one pass over the cells per bin: 365 KB for a DAVIS346, every 131 ms of stream with
+  // the default bin), so a cell needs no bin of its own. Counts saturate at 65535.
   static constexpr std::size_t kPrefetchAhead = 8;
   struct Cell {
-    std::uint32_t bin = 0;  // the bin `current` counts
-    std::uint16_t current = 0, previous = 0;
+    std::uint16_t current = 0, previous = 0;  // the events of the last event's bin, and of the one before
   };
   void prefetch_cells(const Event& e) const;
-  void values(std::size_t at, std::uint32_t bin, float scale, float& own, float& around) const;
+  // With `bins_later` = how many bins after the last event's the read is (a probe may be later): 0
+  // counts both bins, 1 only the current one (then the previous), 2 or more nothing.
+  void values(std::size_t at, std::uint32_t bins_later, float scale, float& own, float& around) const;
   float scale_at(std::int64_t t, std::uint32_t bin) const;  // at time t, in relative bin `bin`; 1 for raw counts
   float scaled_at(std::int64_t t, std::uint32_t bin) const;  // the same with a floor
   std::uint32_t bin_at(std::int64_t t);  // relative to the first event's bin, which it sets
-  std::uint32_t enter_bin(std::int64_t t);  // bin_at for the first event, or a time past the last event's bin
+  std::uint32_t enter_bin(std::int64_t t);  // bin_at for the first event, or a time past the last event's bin: turns the cells over
   std::size_t cell_of(int x, int y) const { return static_cast<std::size_t>(y + 1) * stride_ + static_cast<std::size_t>(x + 1); }
 
   Geometry geometry_;
   std::int64_t bin_us_, floor_us_;
   std::int64_t first_bin_ = 0, first_t_ = 0;
-  std::int64_t bin_from_ = 0, bin_to_ = 0;  // the times of the last event's bin, [from, to)
+  std::int64_t bin_to_ = 0;  // where the last event's bin ends
   std::uint32_t bin_ = 0;                   // and its number, relative to first_bin_
   bool started_ = false;
   std::size_t stride_;

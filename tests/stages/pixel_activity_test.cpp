@@ -6,6 +6,8 @@
 
 #include <algorithm>
 #include <random>
+#include <utility>
+#include <vector>
 
 #include "stages/pixel_activity.hpp"
 
@@ -69,6 +71,33 @@ TEST(PixelActivity, ProbesReadWithoutCountingAndAHotPixelStandsOut) {
   EXPECT_GT(own.back() + 1, 8 * (around.back() + 1));
   EXPECT_THROW(PixelActivity(g, 0), std::invalid_argument);
   EXPECT_THROW(PixelActivity(Geometry{}, 10), std::invalid_argument);
+}
+
+// A probe later than the last event's bin reads what the window would hold at its own time: one
+// bin on, the last event's bin as the previous one; two bins on, nothing.
+TEST(PixelActivity, AProbeInALaterBinReadsTheWindowAtItsOwnTime) {
+  const Geometry g{6, 6};
+  PixelActivity activity(g, 1000);
+  std::vector<Event> events;
+  for (int k = 0; k < 5; ++k) events.push_back(Event{500 + k * 100, 2, 2, 1});   // bin 0: 5 events
+  for (int k = 0; k < 3; ++k) events.push_back(Event{1200 + k * 100, 2, 2, 1});  // bin 1: 3 events
+  events.push_back(Event{1300, 3, 2, 1});                                         // a neighbour, bin 1
+  std::vector<float> own(events.size()), around(events.size());
+  activity.measure(events, own, around);
+  const auto probe = [&](std::int64_t t) {
+    float o = 0, a = 0;
+    activity.measure_probe(Event{t, 2, 2, 1}, o, a);
+    return std::pair{o, a};
+  };
+  EXPECT_EQ(probe(1900), (std::pair{8.f, 1.f})) << "in the last event's bin: both bins";
+  EXPECT_EQ(probe(2500), (std::pair{3.f, 1.f})) << "one bin on: only the last event's bin";
+  EXPECT_EQ(probe(3100), (std::pair{0.f, 0.f})) << "two bins on: nothing";
+  // The next event in a later bin turns the cells over as the probes saw it.
+  std::vector<Event> later{Event{2500, 2, 2, 1}};
+  std::vector<float> o(1), a(1);
+  activity.measure(later, o, a);
+  EXPECT_EQ(o[0], 3.f);
+  EXPECT_EQ(a[0], 1.f);
 }
 
 TEST(PixelActivity, ScaledCountsAreTheFullWindowsAtThePaceSeen) {
