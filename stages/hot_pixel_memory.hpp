@@ -39,7 +39,9 @@ class HotPixelMemory {
   bool decide(const Event& e, bool model_keep) {
     if (!geometry_.contains(e.x, e.y)) return model_keep;
     if (e.t >= bin_end_) [[unlikely]] enter_bin(e.t);
-    Cell& c = cells_[static_cast<std::size_t>(e.y) * static_cast<std::size_t>(geometry_.width) + static_cast<std::size_t>(e.x)];
+    const auto row = static_cast<std::size_t>(e.y);
+    if (row_bin_[row] != bin_) [[unlikely]] turn_over(row);
+    Cell& c = cells_[row * static_cast<std::size_t>(geometry_.width) + static_cast<std::size_t>(e.x)];
     const double removed = static_cast<double>(c.removed_current) + c.removed_previous, all = static_cast<double>(c.all_current) + c.all_previous;
     c.all_current = static_cast<std::uint16_t>(c.all_current + (c.all_current < kMost));
     c.removed_current = static_cast<std::uint16_t>(c.removed_current + (!model_keep & (c.removed_current < kMost)));
@@ -48,14 +50,15 @@ class HotPixelMemory {
 
  private:
   // 8 bytes a pixel, read and written once per event in the pipeline's serial sink. The bins turn
-  // over for the whole sensor at once, in one pass over the cells (720 KB for a DAVIS346, once per
-  // 0.52 s of stream with the shipped settings), so that a cell needs no bin of its own and a
-  // decision no branch on its contents. Counts saturate at 65535.
+  // over a row at a time, when an event first comes to the row in a new bin (2.8 KB for a row of
+  // a DAVIS346), so that a cell needs no bin of its own, a decision no branch on its contents, and
+  // no event waits for a pass over the whole sensor. Counts saturate at 65535.
   struct Cell {
     std::uint16_t removed_current = 0, removed_previous = 0, all_current = 0, all_previous = 0;
   };
   static constexpr std::uint16_t kMost = std::numeric_limits<std::uint16_t>::max();
   void enter_bin(std::int64_t t);  // the bin of t, past the last event's or the first event's
+  void turn_over(std::size_t row);  // the row's counts brought to the current bin
 
   Geometry geometry_;
   HotPixelMemoryParams params_;
@@ -65,6 +68,7 @@ class HotPixelMemory {
   std::int64_t bin_end_ = std::numeric_limits<std::int64_t>::min();
   std::int64_t bin_ = 0;      // the last event's bin, counted from the first event's
   std::vector<Cell> cells_;
+  std::vector<std::int64_t> row_bin_;  // per row, the bin its `current` counts are of
 };
 
 }  // namespace evd

@@ -22,6 +22,7 @@ PixelActivity::PixelActivity(const Geometry& geometry, std::int64_t bin_us, std:
   stride_ = static_cast<std::size_t>(geometry.width) + 2;
   // One spare cell: values() reads four cells of a row, the last one past the bottom-right corner.
   cells_.resize(stride_ * (static_cast<std::size_t>(geometry.height) + 2) + 1);
+  row_bin_.assign(static_cast<std::size_t>(geometry.height) + 2, 0);  // 0: never (bins count from 2)
 }
 
 // Events come in time order, so nearly all fall in the bin of the one before: a compare instead
@@ -39,17 +40,18 @@ std::uint32_t PixelActivity::enter_bin(std::int64_t t) {
     first_t_ = t;
     started_ = true;
   }
-  const auto bin = static_cast<std::uint32_t>(b - first_bin_);
-  // The cells turn over: the current counts become the previous ones, or after a gap of two bins
-  // or more nothing is left. The first event's bin finds them empty.
-  if (bin == bin_ + 1) {
-    for (Cell& c : cells_) c = Cell{0, c.current};
-  } else if (bin > bin_ + 1) {
-    std::fill(cells_.begin(), cells_.end(), Cell{});
-  }
   bin_to_ = (b + 1) * bin_us_;
-  bin_ = bin;
+  bin_ = static_cast<std::uint32_t>(b - first_bin_);
   return bin_;
+}
+
+// The row's current counts become the previous ones, or after a gap of two bins or more nothing is
+// left; what a read of the row at `bin` would have seen is unchanged.
+void PixelActivity::turn_over(std::size_t row, std::uint32_t bin) {
+  const bool next = row_bin_[row] + 1 == bin;
+  const auto first = cells_.begin() + static_cast<std::ptrdiff_t>(row * stride_);
+  for (auto c = first; c != first + static_cast<std::ptrdiff_t>(stride_); ++c) *c = next ? Cell{0, c->current} : Cell{};
+  row_bin_[row] = bin;
 }
 
 __attribute__((always_inline)) inline float PixelActivity::scale_at(std::int64_t t, std::uint32_t bin) const {
@@ -67,19 +69,23 @@ float PixelActivity::scaled_at(std::int64_t t, std::uint32_t bin) const {
 // the baseline): a cell's count and the maximum over the eight neighbours without a branch or a
 // compare chain per cell. The fourth cell of each row is read (the padding and one spare cell at
 // the end make it exist) and masked out.
-__attribute__((always_inline)) inline void PixelActivity::values(std::size_t at, std::uint32_t bins_later, float scale, float& own, float& around) const {
+template <bool kRowsAtBin>
+__attribute__((always_inline)) inline void PixelActivity::values(std::size_t at, std::size_t row_of_at, std::uint32_t bin, float scale, float& own, float& around) const {
   using U4 = std::uint32_t __attribute__((vector_size(16)));
   using I4 = std::int32_t __attribute__((vector_size(16)));
   static_assert(sizeof(Cell) == 4 && offsetof(Cell, current) == 0 && offsetof(Cell, previous) == 2);
-  // Which of a cell's two counts are still in the window read: all ones or zero.
-  const U4 take_current = U4{} + (bins_later <= 1 ? 0xffffu : 0u), take_previous = U4{} + (bins_later == 0 ? 0xffffu : 0u);
-  // A row's four cells: current | previous << 16 in each word.
-  const auto row_counts = [&](const Cell* first) {
+  // A row's four cells, current | previous << 16 in each word; of each, what the window at `bin`
+  // still holds: 0 bins behind the row's, both counts; 1, the current one; else (or a bin before
+  // the row's) nothing.
+  const auto row_counts = [&](std::size_t row, const Cell* first) {
+    const std::uint32_t behind = kRowsAtBin ? 0 : bin - row_bin_[row];
+    const U4 take_current = U4{} + (behind <= 1 ? 0xffffu : 0u), take_previous = U4{} + (behind == 0 ? 0xffffu : 0u);
     U4 packed;
     std::memcpy(&packed, first, 16);
     return (I4)((packed & take_current) + ((packed >> 16) & take_previous));
   };
-  const I4 above = row_counts(&cells_[at - stride_ - 1]), row = row_counts(&cells_[at - 1]), below = row_counts(&cells_[at + stride_ - 1]);
+  const I4 above = row_counts(row_of_at - 1, &cells_[at - stride_ - 1]), row = row_counts(row_of_at, &cells_[at - 1]),
+           below = row_counts(row_of_at + 1, &cells_[at + stride_ - 1]);
   own = static_cast<float>(row[1]) * scale;
   // Counts are at most 2 x 65535, so signed maxima are exact; the centre and the fourth lanes are 0.
   const I4 keep_row = {-1, 0, -1, 0}, keep_three = {-1, -1, -1, 0};
@@ -112,8 +118,12 @@ EVD_CLONED_PER_ISA void PixelActivity::measure(std::span<const Event> events, st
       continue;
     }
     const std::uint32_t bin = bin_at(e.t);
-    const std::size_t at = cell_of(e.x, e.y);
-    values(at, 0, scale_at(e.t, bin), own[i], around[i]);
+    const std::size_t at = cell_of(e.x, e.y), row = static_cast<std::size_t>(e.y) + 1;
+    // The block's three rows brought to the event's bin first (rarely needed: a row turns over
+    // once a bin), so that the read takes both counts of every cell.
+    for (std::size_t r = row - 1; r <= row + 1; ++r)
+      if (row_bin_[r] != bin) [[unlikely]] turn_over(r, bin);
+    values<true>(at, row, bin, scale_at(e.t, bin), own[i], around[i]);
     Cell& c = cells_[at];
     if (c.current != 0xffff) ++c.current;
   }
@@ -127,7 +137,7 @@ void PixelActivity::measure_probe(const Event& e, float& own, float& around) con
     return;
   }
   const auto bin = e.t < bin_to_ ? bin_ : static_cast<std::uint32_t>(bin_of(e.t, bin_us_) - first_bin_);
-  values(cell_of(e.x, e.y), bin - bin_, scale_at(e.t, bin), own, around);
+  values<false>(cell_of(e.x, e.y), static_cast<std::size_t>(e.y) + 1, bin, scale_at(e.t, bin), own, around);
 }
 
 }  // namespace evd

@@ -42,21 +42,24 @@ class PixelActivity {
   void prefetch(const Event& e) const;
 
  private:
-  // 4 bytes a pixel: a 3x3 block is three 16-byte reads. The bins turn over for the whole sensor
-  // at once (one pass over the cells per bin: 365 KB for a DAVIS346, every 131 ms of stream with
-  // the default bin), so a cell needs no bin of its own. Counts saturate at 65535.
+  // 4 bytes a pixel: a 3x3 block is three 16-byte reads. A row's cells share one bin (that of the
+  // last event in the row), and turn over when an event comes to the row in a new bin (1.4 KB for
+  // a row of a DAVIS346), so that a cell needs no bin of its own and no event waits for a pass over
+  // the whole sensor. Counts saturate at 65535.
   static constexpr std::size_t kPrefetchAhead = 8;
   struct Cell {
     std::uint16_t current = 0, previous = 0;  // the events of the last event's bin, and of the one before
   };
   void prefetch_cells(const Event& e) const;
-  // With `bins_later` = how many bins after the last event's the read is (a probe may be later): 0
-  // counts both bins, 1 only the current one (then the previous), 2 or more nothing.
-  void values(std::size_t at, std::uint32_t bins_later, float scale, float& own, float& around) const;
+  // The counts around cell `at` (in padded row `row`) as the window of bin `bin` holds them;
+  // kRowsAtBin: the block's rows are known to be of that bin.
+  template <bool kRowsAtBin>
+  void values(std::size_t at, std::size_t row, std::uint32_t bin, float scale, float& own, float& around) const;
+  void turn_over(std::size_t row, std::uint32_t bin);
   float scale_at(std::int64_t t, std::uint32_t bin) const;  // at time t, in relative bin `bin`; 1 for raw counts
   float scaled_at(std::int64_t t, std::uint32_t bin) const;  // the same with a floor
   std::uint32_t bin_at(std::int64_t t);  // relative to the first event's bin, which it sets
-  std::uint32_t enter_bin(std::int64_t t);  // bin_at for the first event, or a time past the last event's bin: turns the cells over
+  std::uint32_t enter_bin(std::int64_t t);  // bin_at for the first event, or a time past the last event's bin
   std::size_t cell_of(int x, int y) const { return static_cast<std::size_t>(y + 1) * stride_ + static_cast<std::size_t>(x + 1); }
 
   Geometry geometry_;
@@ -67,6 +70,7 @@ class PixelActivity {
   bool started_ = false;
   std::size_t stride_;
   std::vector<Cell> cells_;  // padded by one pixel of never-firing cells on every side, and one spare cell
+  std::vector<std::uint32_t> row_bin_;  // per padded row, the bin its `current` counts are of
 };
 
 }  // namespace evd
