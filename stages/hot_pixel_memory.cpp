@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <stdexcept>
 
+#include "stages/two_bin_rows.hpp"
+
 namespace evd {
 
 HotPixelMemory::HotPixelMemory(const Geometry& geometry, const HotPixelMemoryParams& params)
@@ -26,12 +28,7 @@ void HotPixelMemory::enter_bin(std::int64_t t) {
 }
 
 void HotPixelMemory::turn_over(std::size_t row) {
-  // The row's previous bin is forgotten and its current one becomes the previous, or after a gap
-  // of two bins or more both are forgotten.
-  const bool next = row_bin_[row] + 1 == bin_;
-  const auto first = cells_.begin() + static_cast<std::ptrdiff_t>(row * static_cast<std::size_t>(geometry_.width));
-  for (auto c = first; c != first + geometry_.width; ++c) *c = next ? Cell{0, c->removed_current, 0, c->all_current} : Cell{};
-  row_bin_[row] = bin_;
+  const auto width = static_cast<std::size_t>(geometry_.width);
+  turn_over_row(std::span<Cell>(cells_).subspan(row * width, width), row_bin_[row], bin_);
 }
-
 }  // namespace evd

@@ -55,6 +55,7 @@ class HotPixelMemory {
   // no event waits for a pass over the whole sensor. Counts saturate at 65535.
   struct Cell {
     std::uint16_t removed_current = 0, removed_previous = 0, all_current = 0, all_previous = 0;
+    Cell aged() const { return {0, removed_current, 0, all_current}; }
   };
   static constexpr std::uint16_t kMost = std::numeric_limits<std::uint16_t>::max();
   void enter_bin(std::int64_t t);  // the bin of t, past the last event's or the first event's

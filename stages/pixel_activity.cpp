@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "stages/cloned_per_isa.hpp"
+#include "stages/two_bin_rows.hpp"
 
 namespace evd {
 
@@ -45,13 +46,8 @@ std::uint32_t PixelActivity::enter_bin(std::int64_t t) {
   return bin_;
 }
 
-// The row's current counts become the previous ones, or after a gap of two bins or more nothing is
-// left; what a read of the row at `bin` would have seen is unchanged.
 void PixelActivity::turn_over(std::size_t row, std::uint32_t bin) {
-  const bool next = row_bin_[row] + 1 == bin;
-  const auto first = cells_.begin() + static_cast<std::ptrdiff_t>(row * stride_);
-  for (auto c = first; c != first + static_cast<std::ptrdiff_t>(stride_); ++c) *c = next ? Cell{0, c->current} : Cell{};
-  row_bin_[row] = bin;
+  turn_over_row(std::span<Cell>(cells_).subspan(row * stride_, stride_), row_bin_[row], bin);
 }
 
 __attribute__((always_inline)) inline float PixelActivity::scale_at(std::int64_t t, std::uint32_t bin) const {

@@ -42,13 +42,14 @@ class PixelActivity {
   void prefetch(const Event& e) const;
 
  private:
-  // 4 bytes a pixel: a 3x3 block is three 16-byte reads. A row's cells share one bin (that of the
-  // last event in the row), and turn over when an event comes to the row in a new bin (1.4 KB for
-  // a row of a DAVIS346), so that a cell needs no bin of its own and no event waits for a pass over
-  // the whole sensor. Counts saturate at 65535.
+  // 4 bytes a pixel: a 3x3 block is three 16-byte reads. A row's cells share one bin
+  // (stages/two_bin_rows.hpp) and turn over when an event's block first reaches the row in a new
+  // bin (1.4 KB for a row of a DAVIS346): no event waits for a pass over the whole sensor. Counts
+  // saturate at 65535.
   static constexpr std::size_t kPrefetchAhead = 8;
   struct Cell {
-    std::uint16_t current = 0, previous = 0;  // the events of the last event's bin, and of the one before
+    std::uint16_t current = 0, previous = 0;  // the events of the row's bin, and of the one before
+    Cell aged() const { return {0, current}; }
   };
   void prefetch_cells(const Event& e) const;
   // The counts around cell `at` (in padded row `row`) as the window of bin `bin` holds them;

@@ -23,18 +23,8 @@ namespace evd {
 namespace {
 
 NoiseSpec mid_mix(int hot_pixels, std::uint64_t seed) {
-  NoiseSpec spec;
-  spec.shot_rate_hz = 2.0;
-  spec.rate_spread_decades = 0.5;
-  spec.leak_rate_hz = 0.2;
-  spec.leak_jitter = 0.15;
-  spec.hot_pixels = hot_pixels;
-  spec.hot_rate_hz = 50;
-  spec.hot_rate_max_hz = 1000;
-  spec.hot_fixed_polarity = true;
-  spec.ignore_input_labels = true;
-  spec.seed = seed;
-  return spec;
+  return {.shot_rate_hz = 2.0, .rate_spread_decades = 0.5, .leak_rate_hz = 0.2, .leak_jitter = 0.15, .hot_pixels = hot_pixels, .hot_rate_hz = 50,
+          .hot_rate_max_hz = 1000, .hot_fixed_polarity = true, .ignore_input_labels = true, .seed = seed};
 }
 
 struct Scored {
