@@ -145,6 +145,8 @@ Runner add_model_command(CLI::App& app) {
                         "what a cut pays per logit it moves from the model's threshold, in shares of all events (0: nothing)")
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
+  operating->add_flag("--shift-cost-by-noise", a->operating.shift_cost_by_noise,
+                      "scale the shift cost by the stream's share of noise as the probes and events give it (full on a stream of noise)");
   operating->add_option("--max-shift", a->operating.max_shift, "how many logits the cut may move from the model's threshold at most")
       ->check(CLI::Range(0.f, OperatingPointParams::kNoShiftLimit))
       ->capture_default_str();
@@ -175,6 +177,7 @@ Runner add_model_command(CLI::App& app) {
                                                                            measure_text(a->horizon_ms, "%g") + " --min-probes " + std::to_string(a->operating.min_probes) +
                                                                            " --update-every " + std::to_string(a->operating.update_every) +
                                                                            " --shift-cost " + measure_text(a->operating.shift_cost, "%g") +
+                                                                           (a->operating.shift_cost_by_noise ? " --shift-cost-by-noise" : "") +
                                                                            " --max-shift " + measure_text(a->operating.max_shift, "%g") +
                                                                            (a->operating.hot_memory.on()
                                                                                 ? " --hot-memory-min " + std::to_string(a->operating.hot_memory.min_removed) +

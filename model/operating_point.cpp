@@ -25,7 +25,7 @@ std::string exact_text(double v) {
 
 const std::vector<std::string>& OperatingPointParams::metadata_keys() {
   static const std::vector<std::string> keys{"operating_point", "probe_every", "probe_horizon_us", "probe_min", "probe_update_every",
-                                               "probe_shift_cost", "probe_max_shift",
+                                               "probe_shift_cost", "probe_shift_cost_by_noise", "probe_max_shift",
                                                "hot_memory_min_removed", "hot_memory_bin_us", "hot_memory_min_share"};
   return keys;
 }
@@ -37,6 +37,7 @@ void OperatingPointParams::to_metadata(std::map<std::string, std::string>& meta)
   meta["probe_min"] = std::to_string(min_probes);
   meta["probe_update_every"] = std::to_string(update_every);
   if (shift_cost != 0) meta["probe_shift_cost"] = exact_text(shift_cost);
+  if (shift_cost_by_noise) meta["probe_shift_cost_by_noise"] = "1";
   if (max_shift < kNoShiftLimit) meta["probe_max_shift"] = exact_text(max_shift);
   if (hot_memory.on()) {
     meta["hot_memory_min_removed"] = std::to_string(hot_memory.min_removed);
@@ -55,6 +56,8 @@ std::optional<OperatingPointParams> OperatingPointParams::from_metadata(const st
   p.min_probes = static_cast<std::uint32_t>(std::min<std::uint64_t>(parse_positive(meta, "probe_min"), 1u << 30));
   p.update_every = static_cast<std::uint32_t>(std::min<std::uint64_t>(parse_positive(meta, "probe_update_every"), 1u << 30));
   p.shift_cost = metadata_real(meta, "probe_shift_cost", 0.0, 0.0, 1.0);
+  if (const double by_noise = metadata_real(meta, "probe_shift_cost_by_noise", 0.0, 0.0, 1.0); by_noise == 1.0) p.shift_cost_by_noise = true;
+  else if (by_noise != 0.0) throw std::invalid_argument("metadata 'probe_shift_cost_by_noise' must be 0 or 1");
   p.max_shift = static_cast<float>(metadata_real(meta, "probe_max_shift", kNoShiftLimit, 0.0, kNoShiftLimit));
   if (meta.count("hot_memory_min_removed")) {
     const char* what = "the model has a hot-pixel memory";

@@ -34,11 +34,16 @@ struct OperatingPointParams {
   static constexpr float kNoShiftLimit = 32.f;  // the whole logit range: no bound
   double shift_cost = 0;
   float max_shift = kNoShiftLimit;
+  // The cost times the stream's share of noise as the histograms give it (the share of the
+  // events below the probes' median over the probes' half): full on a stream of noise, where it
+  // is needed, and a fraction of it where most events are signal and the gain is steep.
+  bool shift_cost_by_noise = false;
   HotPixelMemoryParams hot_memory{};
   bool operator==(const OperatingPointParams&) const = default;
 
   // Model metadata: "operating_point" = "adaptive", "probe_every", "probe_horizon_us",
-  // "probe_min", "probe_update_every", "probe_shift_cost" and "probe_max_shift" (both optional),
+  // "probe_min", "probe_update_every", "probe_shift_cost", "probe_shift_cost_by_noise" and "probe_max_shift"
+  // (optional),
   // and with a hot-pixel memory "hot_memory_min_removed", "hot_memory_bin_us" and
   // "hot_memory_min_share" (absent: none).
   void to_metadata(std::map<std::string, std::string>& meta) const;

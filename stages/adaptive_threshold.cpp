@@ -49,6 +49,16 @@ AdaptiveThreshold::AdaptiveThreshold(const OperatingPointParams& params, float f
   }
 }
 
+double AdaptiveThreshold::noise_share(const std::array<double, kPaddedEdges>& below_events, double events_total,
+                                      const std::array<double, kPaddedEdges>& below_probes, double probes_total) {
+  // Below the probes' median lies half the noise and what signal scores as low: the events' share
+  // there over one half bounds the noise's share from above, closely where signal scores high.
+  std::size_t median = 0;
+  while (median < kBins && below_probes[median] < 0.5 * probes_total) ++median;
+  const double probes_below = below_probes[median] / probes_total;
+  return probes_below > 0 ? std::min(1.0, below_events[median] / events_total / probes_below) : 1.0;
+}
+
 float AdaptiveThreshold::edge(int b) { return -kLogitRange + static_cast<float>(b) * (2 * kLogitRange / kBins); }
 
 void AdaptiveThreshold::probe(float logit, double weight_us) {
@@ -75,7 +85,14 @@ void AdaptiveThreshold::update(std::int64_t t) {
   // the share of all events removed, is what the balanced accuracy grows with; less what the
   // move from the model's own threshold costs. The gains first, then the first best.
   std::array<double, kPaddedEdges> gain;
-  edge_gains(below_probes.data(), probes_total, below_events.data(), events_total, shift_cost_.data(), gain.data(), kPaddedEdges);
+  const double* cost = shift_cost_.data();
+  std::array<double, kPaddedEdges> scaled_cost;
+  if (params_.shift_cost_by_noise) {
+    const double share = noise_share(below_events, events_total, below_probes, probes_total);
+    for (std::size_t b = 0; b < kPaddedEdges; ++b) scaled_cost[b] = shift_cost_[b] * share;
+    cost = scaled_cost.data();
+  }
+  edge_gains(below_probes.data(), probes_total, below_events.data(), events_total, cost, gain.data(), kPaddedEdges);
   int best_bin = -1;
   double best = -std::numeric_limits<double>::infinity();
   for (int b = first_allowed_; b <= last_allowed_; ++b)

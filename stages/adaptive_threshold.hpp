@@ -71,13 +71,16 @@ class AdaptiveThreshold {
     return std::min(kBins - 1, static_cast<int>(x));
   }
   static float edge(int bin);  // the lower edge of a bin, as a logit
+  static constexpr std::size_t kPaddedEdges = kBins + 8;  // the kBins + 1 edges, padded to whole vectors
+  // The stream's share of noise, from the weights below each edge (OperatingPointParams).
+  static double noise_share(const std::array<double, kPaddedEdges>& below_events, double events_total,
+                            const std::array<double, kPaddedEdges>& below_probes, double probes_total);
   void update(std::int64_t t);
 
   OperatingPointParams params_;
   float fixed_logit_;
   float cut_;
   std::array<double, kBins> events_{}, probes_{};
-  static constexpr std::size_t kPaddedEdges = kBins + 8;  // the kBins + 1 edges, padded to whole vectors
   std::array<double, kPaddedEdges> shift_cost_{};  // per edge: what a cut there pays
   int first_allowed_ = 0, last_allowed_ = -1;   // the edges a cut may take (none when last < first)
   std::uint64_t probes_seen_ = 0;

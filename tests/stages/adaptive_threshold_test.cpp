@@ -69,6 +69,35 @@ TEST(AdaptiveThreshold, AShiftCostAndABoundKeepTheCutNearTheModelsThreshold) {
   EXPECT_THROW(AdaptiveThreshold(OperatingPointParams{4, 1, 1, 1, -1.0}, 0.f), std::invalid_argument);
 }
 
+// The streams of the first test at 90 % and at 2 % signal, at a cost of 0.3 per logit. Where most
+// events are signal the gain is steep: scaled by the share of noise (about 0.1) the cost lets the
+// cut go to the crossing, while the full cost stops it more than a logit short of it. On
+// a stream of noise the scaled cost is the full one, and holds the cut where the full one does.
+TEST(AdaptiveThreshold, AShiftCostByTheShareOfNoiseLetsTheCutMoveWhereMostEventsAreSignal) {
+  const auto settle = [](double signal_share, bool by_noise) {
+    OperatingPointParams params;
+    params.probe_every = 4;
+    params.min_probes = 100;
+    params.shift_cost = 0.3;
+    params.shift_cost_by_noise = by_noise;
+    AdaptiveThreshold threshold(params, 3.f);
+    std::mt19937_64 rng(7);
+    std::normal_distribution<float> noise(-2.f, 1.f), signal(2.f, 1.f);
+    std::bernoulli_distribution is_signal(signal_share);
+    std::int64_t t = 0;
+    for (int i = 0; i < 200'000; ++i) {
+      t += 5;
+      if (i % 4 == 0) threshold.probe(noise(rng), 20.0);
+      threshold.decide(is_signal(rng) ? signal(rng) : noise(rng), t);
+    }
+    return threshold.cut();
+  };
+  EXPECT_GT(settle(0.9, false), 1.f);
+  EXPECT_NEAR(settle(0.9, true), 0.f, 0.5f);
+  EXPECT_EQ(settle(0.02, false), 3.f);
+  EXPECT_EQ(settle(0.02, true), 3.f);
+}
+
 TEST(AdaptiveThreshold, KeepsTheModelsThresholdUntilEnoughProbesCame) {
   OperatingPointParams params;
   params.min_probes = 1000;
@@ -220,7 +249,8 @@ TEST(AdaptiveThreshold, ModelFilesCarryTheOperatingPoint) {
   auto meta = model.tensors().metadata;
   EXPECT_EQ(meta.at("operating_point"), "adaptive");
   for (const auto& [key, bad] : std::vector<std::pair<std::string, std::string>>{{"operating_point", "sometimes"}, {"probe_every", "0"}, {"probe_horizon_us", "x"},
-                                                                                           {"probe_shift_cost", "-1"}, {"probe_max_shift", "cheap"}}) {
+                                                                                           {"probe_shift_cost", "-1"}, {"probe_max_shift", "cheap"},
+                                                                                           {"probe_shift_cost_by_noise", "0.5"}}) {
     auto broken = meta;
     broken[key] = bad;
     EXPECT_THROW(OperatingPointParams::from_metadata(broken), std::invalid_argument) << key << " = " << bad;
@@ -230,6 +260,11 @@ TEST(AdaptiveThreshold, ModelFilesCarryTheOperatingPoint) {
   without_shift.erase("probe_max_shift");
   EXPECT_EQ(OperatingPointParams::from_metadata(without_shift)->shift_cost, 0.0);
   EXPECT_EQ(OperatingPointParams::from_metadata(without_shift)->max_shift, OperatingPointParams::kNoShiftLimit);
+  EXPECT_FALSE(OperatingPointParams::from_metadata(meta)->shift_cost_by_noise);
+  OperatingPointParams by_noise = params;
+  by_noise.shift_cost_by_noise = true;
+  EXPECT_EQ(model.with_operating_point(by_noise).spec().operating_point, by_noise);
+  EXPECT_EQ(model.with_operating_point(by_noise).tensors().metadata.at("probe_shift_cost_by_noise"), "1");
   meta.erase("probe_min");
   EXPECT_THROW(OperatingPointParams::from_metadata(meta), std::invalid_argument);
   EXPECT_FALSE(OperatingPointParams::from_metadata({{"operating_point", "fixed"}}));
