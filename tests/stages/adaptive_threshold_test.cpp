@@ -156,67 +156,79 @@ TEST(AdaptiveThreshold, AsksForTheTimeOnlyWhenTheCutIsRecomputed) {
 
 // The cut is recomputed in vectors as wide as the CPU has; at every recomputation it is the edge
 // the plain definition gives (histograms that decay, the first edge of the greatest gain less its
-// shift cost), computed here in scalar double arithmetic in the same order.
+// shift cost, the cost scaled by the noise share or not), computed here in scalar double
+// arithmetic in the same order.
 TEST(AdaptiveThreshold, TheCutIsThePlainDefinitionsAtEveryRecomputation) {
-  OperatingPointParams params;
-  params.min_probes = 16;
-  params.update_every = 64;
-  params.horizon_us = 20'000;
-  params.shift_cost = 0.05;
-  params.max_shift = 6.f;
-  const float fixed = 0.5f;
-  AdaptiveThreshold threshold(params, fixed);
-  constexpr int kBins = AdaptiveThreshold::kBins;
-  const auto bin_of = [](float z) {
-    const float x = (std::clamp(z, -16.f, 16.f) + 16.f) * (kBins / 32.f);
-    return std::min(kBins - 1, static_cast<int>(x));
-  };
-  const auto edge = [](int b) { return -16.f + static_cast<float>(b) * (32.f / kBins); };
-  std::vector<double> events(kBins), probes(kBins);
-  std::uint64_t probes_seen = 0;
-  std::int64_t last_t = 0;
-  float cut = fixed;
-  std::mt19937_64 rng(11);
-  std::normal_distribution<float> noise(-3.f, 1.5f), signal(2.f, 2.f);
-  std::uniform_real_distribution<float> share(0.f, 1.f);
-  int moved = 0;
-  for (int i = 0; i < 20'000; ++i) {
-    const std::int64_t t = 7 * i;
-    if (i % 5 == 0) {
-      const float z = noise(rng);
-      threshold.probe(z, 35.0);
-      probes[static_cast<std::size_t>(bin_of(z))] += 35.0;
-      ++probes_seen;
-    }
-    const float z = share(rng) < 0.4f ? signal(rng) : noise(rng);
-    ASSERT_EQ(threshold.decide(z, t), z >= cut) << "event " << i;
-    events[static_cast<std::size_t>(bin_of(z))] += 1.0;
-    if ((i + 1) % 64 != 0) continue;
-    const double decay = std::exp(-static_cast<double>(t - last_t) / 20'000.0);
-    last_t = t;
-    std::vector<double> below_e(kBins + 1, 0.0), below_p(kBins + 1, 0.0);
-    for (std::size_t b = 0; b < kBins; ++b) {
-      events[b] *= decay;
-      probes[b] *= decay;
-      below_e[b + 1] = below_e[b] + events[b];
-      below_p[b + 1] = below_p[b] + probes[b];
-    }
-    if (probes_seen >= params.min_probes) {
-      int best_bin = -1;
-      double best = -std::numeric_limits<double>::infinity();
-      for (int b = 0; b <= kBins; ++b) {
-        const float shift = std::abs(edge(b) - fixed);
-        if (shift > params.max_shift) continue;
-        const auto k = static_cast<std::size_t>(b);
-        const double gain = below_p[k] / below_p[kBins] - below_e[k] / below_e[kBins] - params.shift_cost * shift;
-        if (gain > best) best = gain, best_bin = b;
+  for (const bool by_noise : {false, true}) {
+    OperatingPointParams params;
+    params.min_probes = 16;
+    params.update_every = 64;
+    params.horizon_us = 20'000;
+    params.shift_cost = 0.05;
+    params.max_shift = 6.f;
+    params.shift_cost_by_noise = by_noise;
+    const float fixed = 0.5f;
+    AdaptiveThreshold threshold(params, fixed);
+    constexpr int kBins = AdaptiveThreshold::kBins;
+    const auto bin_of = [](float z) {
+      const float x = (std::clamp(z, -16.f, 16.f) + 16.f) * (kBins / 32.f);
+      return std::min(kBins - 1, static_cast<int>(x));
+    };
+    const auto edge = [](int b) { return -16.f + static_cast<float>(b) * (32.f / kBins); };
+    std::vector<double> events(kBins), probes(kBins);
+    std::uint64_t probes_seen = 0;
+    std::int64_t last_t = 0;
+    float cut = fixed;
+    std::mt19937_64 rng(11);
+    std::normal_distribution<float> noise(-3.f, 1.5f), signal(2.f, 2.f);
+    std::uniform_real_distribution<float> share(0.f, 1.f);
+    int moved = 0;
+    for (int i = 0; i < 20'000; ++i) {
+      const std::int64_t t = 7 * i;
+      if (i % 5 == 0) {
+        const float z = noise(rng);
+        threshold.probe(z, 35.0);
+        probes[static_cast<std::size_t>(bin_of(z))] += 35.0;
+        ++probes_seen;
       }
-      cut = best_bin < 0 ? fixed : edge(best_bin);
+      const float z = share(rng) < 0.4f ? signal(rng) : noise(rng);
+      ASSERT_EQ(threshold.decide(z, t), z >= cut) << "event " << i;
+      events[static_cast<std::size_t>(bin_of(z))] += 1.0;
+      if ((i + 1) % 64 != 0) continue;
+      const double decay = std::exp(-static_cast<double>(t - last_t) / 20'000.0);
+      last_t = t;
+      std::vector<double> below_e(kBins + 1, 0.0), below_p(kBins + 1, 0.0);
+      for (std::size_t b = 0; b < kBins; ++b) {
+        events[b] *= decay;
+        probes[b] *= decay;
+        below_e[b + 1] = below_e[b] + events[b];
+        below_p[b + 1] = below_p[b] + probes[b];
+      }
+      if (probes_seen >= params.min_probes) {
+        // With the cost by noise: the events' share below the probes' median over the probes' share there.
+        double noise_share = 1;
+        if (by_noise) {
+          std::size_t median = 0;
+          while (median < kBins && below_p[median] < 0.5 * below_p[kBins]) ++median;
+          const double probes_below = below_p[median] / below_p[kBins];
+          if (probes_below > 0) noise_share = std::min(1.0, below_e[median] / below_e[kBins] / probes_below);
+        }
+        int best_bin = -1;
+        double best = -std::numeric_limits<double>::infinity();
+        for (int b = 0; b <= kBins; ++b) {
+          const float shift = std::abs(edge(b) - fixed);
+          if (shift > params.max_shift) continue;
+          const auto k = static_cast<std::size_t>(b);
+          const double gain = below_p[k] / below_p[kBins] - below_e[k] / below_e[kBins] - (by_noise ? params.shift_cost * shift * noise_share : params.shift_cost * shift);
+          if (gain > best) best = gain, best_bin = b;
+        }
+        cut = best_bin < 0 ? fixed : edge(best_bin);
+      }
+      ASSERT_EQ(threshold.cut(), cut) << "after event " << i << (by_noise ? ", cost by noise" : "");
+      moved += cut != fixed;
     }
-    ASSERT_EQ(threshold.cut(), cut) << "after event " << i;
-    moved += cut != fixed;
+    EXPECT_GT(moved, 100) << by_noise;  // the cut did move, so the comparison was not of the fixed threshold alone
   }
-  EXPECT_GT(moved, 100);  // the cut did move, so the comparison was not of the fixed threshold alone
 }
 
 TEST(AdaptiveThreshold, ProbesArePlacedByPositionAloneAndCoverTheSensor) {
