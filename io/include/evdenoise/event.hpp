@@ -46,7 +46,10 @@ enum DecidedBy : std::uint8_t { kByDenoiser = 0, kShed = 1, kDropped = 2 };
 
 // What a denoiser decided about one event.
 struct Decision {
-  float score = 0.f;      // p(real) for the model; a filter's support in [0, 1]
+  // p(real) for the model; at an adaptive operating point against the stream's cut in force, so
+  // that 0.5 is the decision everywhere (and halved when the hot-pixel memory removes the event);
+  // a filter's support in [0, 1]
+  float score = 0.f;
   std::uint8_t keep = 0;  // 1: real activity, kept
   std::uint8_t valid = 1; // 0: outside the geometry, never scored (keep = 0)
   std::uint8_t by = kByDenoiser;  // DecidedBy
