@@ -71,7 +71,8 @@ Runner add_filter_command(CLI::App& app) {
                   "tcp-listen://HOST:PORT")
       ->required();
   cmd->add_option("--to", a->out_format, "output format when OUT has no extension to say it (text, csv, aedat2, aedat4, evt2, dat)");
-  cmd->add_option("--decisions", a->decisions, "also write 't x y p keep score' per input event to this file");
+  cmd->add_option("--decisions", a->decisions, "also write 't x y p keep score' per input event to this file (score: p(real), 0.5 the decision; at an adaptive operating "
+                  "point against the stream's cut in force)");
   a->reader.add_to(*cmd);
   a->denoiser.add_to(*cmd);
   a->live.add_to(*cmd);
