@@ -16,50 +16,39 @@
 namespace evd {
 namespace {
 
-// Noise logits N(-2, 1), signal N(+2, 1): the best cut for balanced accuracy is 0 (the densities
-// cross there), for any share of signal; the probes see noise alone.
-TEST(AdaptiveThreshold, SettlesWhereNoiseAndSignalDensitiesCrossWhateverTheSignalShare) {
-  for (const double signal_share : {0.05, 0.3, 0.9}) {
-    OperatingPointParams params;
-    params.probe_every = 4;
-    params.min_probes = 100;
-    AdaptiveThreshold threshold(params, 3.f);
-    std::mt19937_64 rng(7);
-    std::normal_distribution<float> noise(-2.f, 1.f), signal(2.f, 1.f);
-    std::bernoulli_distribution is_signal(signal_share);
-    std::int64_t t = 0;
-    EXPECT_EQ(threshold.cut(), 3.f);
-    for (int i = 0; i < 200'000; ++i) {
-      t += 5;
-      if (i % 4 == 0) threshold.probe(noise(rng), 20.0);
-      threshold.decide(is_signal(rng) ? signal(rng) : noise(rng), t);
-    }
-    EXPECT_NEAR(threshold.cut(), 0.f, 0.5f) << "signal share " << signal_share;
+// Noise logits N(-2, 1), signal N(+2, 1), a probe of noise every 4 events, the model's threshold at
+// 3: where the cut is after 200,000 events at the given share of signal. The best cut for balanced
+// accuracy is 0 (the densities cross there), for any share of signal.
+float settled_cut(OperatingPointParams params, double signal_share) {
+  params.probe_every = 4;
+  params.min_probes = 100;
+  AdaptiveThreshold threshold(params, 3.f);
+  std::mt19937_64 rng(7);
+  std::normal_distribution<float> noise(-2.f, 1.f), signal(2.f, 1.f);
+  std::bernoulli_distribution is_signal(signal_share);
+  std::int64_t t = 0;
+  EXPECT_EQ(threshold.cut(), 3.f);
+  for (int i = 0; i < 200'000; ++i) {
+    t += 5;
+    if (i % 4 == 0) threshold.probe(noise(rng), 20.0);
+    threshold.decide(is_signal(rng) ? signal(rng) : noise(rng), t);
   }
+  return threshold.cut();
 }
 
-// The stream of the first test at a signal share of 30 %: the gain, 0.3 x (F_n - F_s), peaks at the
-// crossing (0) at 0.29 and is 0.05 at the model's threshold 3. At 0.01 per logit the move pays
-// for itself; at 0.2 no move does (the gain never grows faster than 0.3 x 0.4 per logit); a bound
-// stops the cut short.
+TEST(AdaptiveThreshold, SettlesWhereNoiseAndSignalDensitiesCrossWhateverTheSignalShare) {
+  for (const double signal_share : {0.05, 0.3, 0.9}) EXPECT_NEAR(settled_cut({}, signal_share), 0.f, 0.5f) << "signal share " << signal_share;
+}
+
+// At a signal share of 30 %: the gain, 0.3 x (F_n - F_s), peaks at the crossing (0) at 0.29 and is
+// 0.05 at the model's threshold 3. At 0.01 per logit the move pays for itself; at 0.2 no move does
+// (the gain never grows faster than 0.3 x 0.4 per logit); a bound stops the cut short.
 TEST(AdaptiveThreshold, AShiftCostAndABoundKeepTheCutNearTheModelsThreshold) {
   const auto settle = [](double shift_cost, float max_shift) {
     OperatingPointParams params;
-    params.probe_every = 4;
-    params.min_probes = 100;
     params.shift_cost = shift_cost;
     params.max_shift = max_shift;
-    AdaptiveThreshold threshold(params, 3.f);
-    std::mt19937_64 rng(7);
-    std::normal_distribution<float> noise(-2.f, 1.f), signal(2.f, 1.f);
-    std::bernoulli_distribution is_signal(0.3);
-    std::int64_t t = 0;
-    for (int i = 0; i < 200'000; ++i) {
-      t += 5;
-      if (i % 4 == 0) threshold.probe(noise(rng), 20.0);
-      threshold.decide(is_signal(rng) ? signal(rng) : noise(rng), t);
-    }
-    return threshold.cut();
+    return settled_cut(params, 0.3);
   };
   EXPECT_NEAR(settle(0.0, OperatingPointParams::kNoShiftLimit), 0.f, 0.5f);
   EXPECT_NEAR(settle(0.01, OperatingPointParams::kNoShiftLimit), 0.f, 0.5f);
@@ -69,28 +58,16 @@ TEST(AdaptiveThreshold, AShiftCostAndABoundKeepTheCutNearTheModelsThreshold) {
   EXPECT_THROW(AdaptiveThreshold(OperatingPointParams{4, 1, 1, 1, -1.0}, 0.f), std::invalid_argument);
 }
 
-// The streams of the first test at 90 % and at 2 % signal, at a cost of 0.3 per logit. Where most
-// events are signal the gain is steep: scaled by the share of noise (about 0.1) the cost lets the
-// cut go to the crossing, while the full cost stops it more than a logit short of it. On
-// a stream of noise the scaled cost is the full one, and holds the cut where the full one does.
+// At 90 % and at 2 % signal, at a cost of 0.3 per logit. Where most events are signal the gain is
+// steep: scaled by the share of noise (about 0.1) the cost lets the cut go to the crossing, while
+// the full cost stops it more than a logit short of it. On a stream of noise the scaled cost is the
+// full one, and holds the cut where the full one does.
 TEST(AdaptiveThreshold, AShiftCostByTheShareOfNoiseLetsTheCutMoveWhereMostEventsAreSignal) {
   const auto settle = [](double signal_share, bool by_noise) {
     OperatingPointParams params;
-    params.probe_every = 4;
-    params.min_probes = 100;
     params.shift_cost = 0.3;
     params.shift_cost_by_noise = by_noise;
-    AdaptiveThreshold threshold(params, 3.f);
-    std::mt19937_64 rng(7);
-    std::normal_distribution<float> noise(-2.f, 1.f), signal(2.f, 1.f);
-    std::bernoulli_distribution is_signal(signal_share);
-    std::int64_t t = 0;
-    for (int i = 0; i < 200'000; ++i) {
-      t += 5;
-      if (i % 4 == 0) threshold.probe(noise(rng), 20.0);
-      threshold.decide(is_signal(rng) ? signal(rng) : noise(rng), t);
-    }
-    return threshold.cut();
+    return settled_cut(params, signal_share);
   };
   EXPECT_GT(settle(0.9, false), 1.f);
   EXPECT_NEAR(settle(0.9, true), 0.f, 0.5f);
