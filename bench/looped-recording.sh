@@ -2,10 +2,10 @@
 # A recording repeated N times end to end, each copy's times shifted by the recording's duration,
 # written as AEDAT 4.0: a long input for timing `evdenoise filter` as users run it (issue 14's
 # 20 M-event file is demo-01 looped 64 times).
-# Usage: bench/looped-recording.sh IN N OUT.aedat4   (needs build/app/evdenoise; a temporary CSV
+# Usage: bench/looped-recording.sh IN N OUT.aedat4   (needs build/app/evdenoise or $EVDENOISE; a temporary CSV
 # of about 30 bytes per output event)
 set -euo pipefail
-cli=$(cd "$(dirname "$0")/.." && pwd)/build/app/evdenoise
+cli=${EVDENOISE:-$(cd "$(dirname "$0")/.." && pwd)/build/app/evdenoise}
 [ $# -eq 3 ] || { echo "usage: $0 IN N OUT.aedat4" >&2; exit 2; }
 in=$1 n=$2 out=$3
 once=$(mktemp --suffix .csv) looped=$(mktemp --suffix .csv)

@@ -9,7 +9,12 @@
 # one per 5,000 pixels, 50-1000 Hz, each of a polarity of its own), the simulator's own labels
 # kept. Every event scored (`evdenoise eval --protocol stream --warmup-ms 0`).
 #
-# Usage: datasets/long-validation.sh [OUT_DIR (default out/long-validation)] MODEL...
+# LOOPED=1 scores instead three real training recordings played over and over to a few seconds
+# (demo-01 8 times, `davis` 30 times, `evt2_sample` 40 times), with the same noise mixes: a real
+# sensor's scene, denser and more textured than the simulator's, under hot pixels that have run
+# for seconds (docs/generalization.md, step 20). Every event of a recording is labelled real.
+#
+# Usage: [LOOPED=1] datasets/long-validation.sh [OUT_DIR (default out/long-validation)] MODEL...
 # Prints per stream and model: balanced accuracy in %, AUC, and the share of hot-pixel events
 # removed; then each model's mean and lowest. About 4 minutes to make the streams once, then
 # 2 minutes per model on this 2-core VM. Needs build/app/evdenoise and jq.
@@ -26,25 +31,42 @@ declare -A mixes=(
   [mid]="--shot-rate 2 --leak-rate 0.2 --leak-jitter 0.15"
   [high]="--shot-rate 6 --leak-rate 0.3 --leak-jitter 0.2"
 )
+# Each stream: the clean recording $1, then its three mixes as $2-MIX.h5 with hot pixels for a
+# sensor of $3 x $4 pixels; the seeds count on from $seed.
 streams=()
-seed=7000
-for scene in "128x128 400 3 fast" "240x180 120 1 medium" "320x240 120 1 medium" "640x480 30 0.3 slow" "640x480 120 1 medium"; do
-  read -r geometry speed clutter how <<<"$scene"
-  seed=$((seed + 1))
-  clean="$out/scenes/sim-$geometry-$how.h5"
-  [ -f "$clean" ] || "$cli" simulate "$clean" --geometry "$geometry" --light 750 --duration 4 --speed "$speed" --clutter "$clutter" \
-    --frame-rate 0 --seed "$seed" | head -n 1
-  w=${geometry%x*} h=${geometry#*x}
-  hot=$(( w * h / 5000 > 3 ? w * h / 5000 : 3 ))
+add_mixes() {
+  local clean=$1 stem=$2 w=$3 h=$4 mix f
+  local hot=$(( w * h / 5000 > 3 ? w * h / 5000 : 3 ))
   for mix in low mid high; do
     seed=$((seed + 1))
-    f="$out/streams/sim-$geometry-$how-$mix.h5"
+    f="$stem-$mix.h5"
     # shellcheck disable=SC2086
     [ -f "$f" ] || "$cli" inject "$clean" "$f" ${mixes[$mix]} --rate-spread 0.5 --hot-pixels "$hot" --hot-rate 50 --hot-rate-max 1000 \
       --hot-fixed-polarity --seed "$seed" >/dev/null
     streams+=("$f")
   done
-done
+}
+if [ "${LOOPED:-0}" = 1 ]; then
+  seed=7100
+  for rec in "emlb-demo-davis346/demo-01.aedat4 8" "aestream-davis346/davis.aedat4 30" "prophesee-expelliarmus/evt2_sample.raw 40"; do
+    read -r path copies <<<"$rec"
+    name=$(basename "${path%.*}")
+    looped="$out/scenes/$name-x$copies.aedat4"
+    [ -f "$looped" ] || EVDENOISE="$cli" bench/looped-recording.sh "../shared/data/$path" "$copies" "$looped" >/dev/null
+    geometry=$("$cli" info "$looped" | awk '$1 == "geometry" { print $2 }')
+    add_mixes "$looped" "$out/streams/$name-x$copies" "${geometry%x*}" "${geometry#*x}"
+  done
+else
+  seed=7000
+  for scene in "128x128 400 3 fast" "240x180 120 1 medium" "320x240 120 1 medium" "640x480 30 0.3 slow" "640x480 120 1 medium"; do
+    read -r geometry speed clutter how <<<"$scene"
+    seed=$((seed + 1))
+    clean="$out/scenes/sim-$geometry-$how.h5"
+    [ -f "$clean" ] || "$cli" simulate "$clean" --geometry "$geometry" --light 750 --duration 4 --speed "$speed" --clutter "$clutter" \
+      --frame-rate 0 --seed "$seed" | head -n 1
+    add_mixes "$clean" "$out/streams/sim-$geometry-$how" "${geometry%x*}" "${geometry#*x}"
+  done
+fi
 
 printf '%-28s' "stream"
 for model in "$@"; do printf ' | %-30s' "$(basename "$model" .safetensors): bal. acc. / AUC / hot"; done
