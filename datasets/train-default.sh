@@ -14,8 +14,9 @@
 #      0.55, 0.6 and 0.65), times the stream's share of noise, chosen on networks trained with one
 #      sensor left out (docs/generalization.md, steps 5, 13 and 19); and a hot-pixel memory after the cut (a pixel
 #      with at least 40 of its events removed by the model over two bins of 524 ms, and at least
-#      35 % of them, loses the rest: stages/hot_pixel_memory.hpp), chosen on long simulated
-#      streams (datasets/long-validation.sh; docs/generalization.md, step 18);
+#      33 % of them, loses the rest: stages/hot_pixel_memory.hpp), chosen on long simulated
+#      streams and looped training recordings (datasets/long-validation.sh; docs/generalization.md,
+#      steps 18 and 20);
 #   4. the standard benchmark set (datasets/benchmark-set.sh; the same samples as the diverse
 #      set's first scenes) and the comparison with every classical filter on its test split
 #      (datasets/compare-filters.sh, about 7 min).
@@ -31,6 +32,6 @@ if [ ! -f "$out/diverse.h5" ]; then datasets/diverse-set.sh "$out"; fi
 "$cli" train --data "$out/diverse.h5" --quantities 7 --layers 0 --polarity --stream-inputs --stream-graph --adaptive --epochs 200 --batch 256 \
   --lr 0.001 --seed 1 --patience 15 --dropout 0.1 --threads 1 --out "$out/default-trained.safetensors" | tee "$out/default-train.log"
 "$cli" model operating-point "$out/default-trained.safetensors" adaptive --probe-every 64 --shift-cost 0.05 --shift-cost-by-noise --threshold 0.55 \
-  --hot-memory-min 40 --hot-memory-bin-ms 524.288 --hot-memory-share 0.35 --out "$out/default.safetensors"
+  --hot-memory-min 40 --hot-memory-bin-ms 524.288 --hot-memory-share 0.33 --out "$out/default.safetensors"
 if [ ! -f "$out/benchmark.h5" ]; then datasets/benchmark-set.sh "$out"; fi
 datasets/compare-filters.sh "$out/default.safetensors" "$out/eval-default" train | tee "$out/eval-default.txt"
