@@ -22,6 +22,8 @@
 # the noise, and what gives them away must still be learned), split 80/20.
 # Usage: datasets/diverse-set.sh [OUT_DIR (default out/datasets)] [NAME (default diverse)] [more `dataset build` options]
 #   STRETCHES="S..." adds the training recordings once more per factor, their time stretched by S.
+#   SIM_SECONDS=S makes the simulated scenes S seconds long (default 1; HD half of it), in a
+#   fresh OUT_DIR: a scene once made is kept whatever its length.
 #   EXCLUDE="TAG..." in the environment leaves the scenes of those tags out (e.g. "real-gen4 sim-1280x720":
 #   a model that never saw an HD sensor, to validate on one).
 # Writes OUT_DIR/NAME.h5 (not in git); the scenes in OUT_DIR/diverse/ are made once (each is
@@ -66,8 +68,8 @@ noisy() {
 mapfile -t scenes < <(datasets/benchmark-set.sh "$out" 2 benchmark --list)
 seed=1000
 for geometry in 128x128 240x180 320x240 346x260 640x480 1280x720; do
-  duration=1
-  [ "$geometry" = 1280x720 ] && duration=0.5
+  duration=${SIM_SECONDS:-1}
+  [ "$geometry" = 1280x720 ] && duration=$(awk -v d="$duration" 'BEGIN { print d / 2 }')
   for way in "30 0.3 slow" "120 1 medium" "400 3 fast"; do
     read -r speed clutter how <<<"$way"
     seed=$((seed + 1))
