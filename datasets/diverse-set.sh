@@ -22,6 +22,8 @@
 # the noise, and what gives them away must still be learned), split 80/20.
 # Usage: datasets/diverse-set.sh [OUT_DIR (default out/datasets)] [NAME (default diverse)] [more `dataset build` options]
 #   STRETCHES="S..." adds the training recordings once more per factor, their time stretched by S.
+#   RELABEL_OWN_DEFECTS=1 labels the training recordings' own defect pixels noise (and lists them
+#   as hot pixels) before the noise goes in (datasets/own-defects.sh; docs/generalization.md, step 21).
 #   SIM_SECONDS=S makes the simulated scenes S seconds long (default 1; HD half of it), in a
 #   fresh OUT_DIR: a scene once made is kept whatever its length.
 #   EXCLUDE="TAG..." in the environment leaves the scenes of those tags out (e.g. "real-gen4 sim-1280x720":
@@ -84,10 +86,19 @@ done
 for rec in emlb-demo-davis346/demo-01.aedat4:davis346 aestream-davis346/davis.aedat4:davis346 prophesee-expelliarmus/evt2_sample.raw:gen3 \
            prophesee-expelliarmus/evt3_sample.raw:gen4; do
   path=${rec%%:*} tag=${rec##*:}
+  recording=$(basename "${path%.*}") clean=$data/$path suffix=
+  if [ "${RELABEL_OWN_DEFECTS:-0}" = 1 ]; then
+    clean="$dir/$recording-own-defects.h5" suffix=-own-defects
+    [ -f "$clean" ] || EVDENOISE="$cli" datasets/own-defects.sh "$data/$path" "$clean"
+  fi
   for k in 1 2 3 4; do
     seed=$((seed + 1))
-    f="$dir/$(basename "${path%.*}")-mix$k.h5"
-    noisy "$data/$path" "$f" "$seed"
+    f="$dir/$recording-mix$k$suffix.h5"
+    if [ ! -f "$f" ]; then
+      noisy "$clean" "$f" "$seed"
+      # The recording's own defect pixels are hot pixels too, for the samples' hot share.
+      [ -z "$suffix" ] || tail -n +2 "$clean.defects.csv" >>"$f.hot.csv"
+    fi
     scenes+=("$f@real-$tag")
   done
 done
