@@ -17,10 +17,12 @@ trap 'rm -f "$once" "$labelled"' EXIT
 # Two passes over the events: the pixels' counts, then the labels. %.0f, not %d: mawk's %d clips
 # 64-bit times.
 awk -F, -v list="$out.defects.csv" '
+  NR == FNR && /^#/ { head = head $0 "\n" }
   /^#/ || /^t_us/ { next }
   NR == FNR { k = $2 "," $3; count[k]++; net[k] += ($4 == 1 ? 1 : -1)
               if (!seen++) first = $1; last = $1; next }
   !decided { decided = 1; seconds = (last - first) / 1e6; if (seconds <= 0) seconds = 1e-6
+    printf "%st_us,x,y,p,label\n", head
     print "x,y,rate_hz,polarity" > list
     for (k in count) {
       split(k, xy, ","); busiest = 0
@@ -30,8 +32,6 @@ awk -F, -v list="$out.defects.csv" '
       if (count[k] >= 10 && count[k] >= 8 * (busiest + 1) && s > 0.8 * count[k]) {
         defect[k] = 1; printf "%s,%.6g,%s\n", k, count[k] / seconds, (net[k] > 0 ? "on" : "off") > list } } }
   { printf "%.0f,%s,%s,%s,%d\n", $1, $2, $3, $4, !(($2 "," $3) in defect) }
-' "$once" "$once" >"$labelled.body"
-{ head -n 1 "$once"; echo "t_us,x,y,p,label"; cat "$labelled.body"; } >"$labelled"
-rm -f "$labelled.body"
+' "$once" "$once" >"$labelled"
 "$cli" convert "$labelled" "$out" >/dev/null
 echo "$in -> $out: $(($(wc -l <"$out.defects.csv") - 1)) defect pixels labelled noise"
