@@ -9,7 +9,8 @@
 #     (30 px/s, clutter 0.3), medium (120 px/s, clutter 1) and fast over a cluttered one
 #     (400 px/s, clutter 3);
 #   - the recordings training may use: the DAVIS346 demo-01 and AEStream's davis, the Prophesee
-#     EVT 2.0 (Gen3 640x480) and EVT 3.0 (Gen4 1280x720) samples, four noise mixes each.
+#     EVT 2.0 (Gen3 640x480) and EVT 3.0 (Gen4 1280x720) samples, four noise mixes each; their own
+#     defect pixels (isolated, one-sided, kHz: datasets/own-defects.sh) labelled noise.
 # Every scene gets its own noise mix, drawn from its seed: shot noise log-uniform in 0.1-10
 # Hz/pixel with a per-pixel spread of 0.3-0.7 decades, leak noise of 0-0.4 Hz/pixel with 10-30 %
 # jitter, hot pixels (one per 1,000-10,000 pixels, at least 3, each at a rate log-uniform in
@@ -22,8 +23,9 @@
 # the noise, and what gives them away must still be learned), split 80/20.
 # Usage: datasets/diverse-set.sh [OUT_DIR (default out/datasets)] [NAME (default diverse)] [more `dataset build` options]
 #   STRETCHES="S..." adds the training recordings once more per factor, their time stretched by S.
-#   RELABEL_OWN_DEFECTS=1 labels the training recordings' own defect pixels noise (and lists them
-#   as hot pixels) before the noise goes in (datasets/own-defects.sh; docs/generalization.md, step 21).
+#   RELABEL_OWN_DEFECTS=0 leaves the training recordings' own defect pixels labelled real, as the
+#   recordings come (the default, 1, labels them noise and lists them as hot pixels before the
+#   noise goes in: datasets/own-defects.sh; docs/generalization.md, step 21).
 #   SIM_SECONDS=S makes the simulated scenes S seconds long (default 1; HD half of it), in a
 #   fresh OUT_DIR: a scene once made is kept whatever its length.
 #   EXCLUDE="TAG..." in the environment leaves the scenes of those tags out (e.g. "real-gen4 sim-1280x720":
@@ -87,7 +89,7 @@ for rec in emlb-demo-davis346/demo-01.aedat4:davis346 aestream-davis346/davis.ae
            prophesee-expelliarmus/evt3_sample.raw:gen4; do
   path=${rec%%:*} tag=${rec##*:}
   recording=$(basename "${path%.*}") clean=$data/$path suffix=
-  if [ "${RELABEL_OWN_DEFECTS:-0}" = 1 ]; then
+  if [ "${RELABEL_OWN_DEFECTS:-1}" = 1 ]; then
     clean="$dir/$recording-own-defects.h5" suffix=-own-defects
     [ -f "$clean" ] || EVDENOISE="$cli" datasets/own-defects.sh "$data/$path" "$clean"
   fi

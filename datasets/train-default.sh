@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Retrains the shipped model (data/models/default.safetensors) from nothing:
 #   1. the diverse training set (datasets/diverse-set.sh: the benchmark set's scenes, the simulator
-#      at six geometries and three densities, the training recordings, each with its own mix of
-#      shot, leak, hot-pixel and recorded sensor noise);
+#      at six geometries and three densities, the training recordings with their own defect pixels
+#      labelled noise, each with its own mix of shot, leak, hot-pixel and recorded sensor noise);
 #   2. `evdenoise train` with the command stored in the model's metadata: 7Q, Case I (no
 #      transformer), polarity, the stream inputs (noise and event rate, 9x9 support counts at nine
 #      windows, pixel activity) as inputs of the network, with the graph signature joining them in
