@@ -12,9 +12,11 @@
 # LOOPED=1 scores instead three real training recordings played over and over to a few seconds
 # (demo-01 8 times, `davis` 30 times, `evt2_sample` 40 times), with the same noise mixes: a real
 # sensor's scene, denser and more textured than the simulator's, under hot pixels that have run
-# for seconds (docs/generalization.md, step 20). Every event of a recording is labelled real.
+# for seconds (docs/generalization.md, step 20). Every event of a recording is labelled real but
+# those of its own defect pixels, labelled noise and counted as hot pixels as in the training set
+# (datasets/own-defects.sh; RELABEL_OWN_DEFECTS=0 keeps them real, as step 20 scored them).
 #
-# Usage: [LOOPED=1] datasets/long-validation.sh [OUT_DIR (default out/long-validation)] MODEL...
+# Usage: [LOOPED=1] [RELABEL_OWN_DEFECTS=0] datasets/long-validation.sh [OUT_DIR (default out/long-validation)] MODEL...
 # Prints per stream and model: balanced accuracy in %, AUC, and the share of hot-pixel events
 # removed; then each model's mean and lowest. About 4 minutes to make the streams once, then
 # 2 minutes per model on this 2-core VM. Needs build/app/evdenoise and jq.
@@ -32,17 +34,21 @@ declare -A mixes=(
   [high]="--shot-rate 6 --leak-rate 0.3 --leak-jitter 0.2"
 )
 # Each stream: the clean recording $1, then its three mixes as $2-MIX.h5 with hot pixels for a
-# sensor of $3 x $4 pixels; the seeds count on from $seed.
+# sensor of $3 x $4 pixels, and the recording's own defect pixels of the list $5 (if it exists)
+# counted among them; the seeds count on from $seed.
 streams=()
 add_mixes() {
-  local clean=$1 stem=$2 w=$3 h=$4 mix f
+  local clean=$1 stem=$2 w=$3 h=$4 own=${5:-} mix f
   local hot=$(( w * h / 5000 > 3 ? w * h / 5000 : 3 ))
   for mix in low mid high; do
     seed=$((seed + 1))
     f="$stem-$mix.h5"
-    # shellcheck disable=SC2086
-    [ -f "$f" ] || "$cli" inject "$clean" "$f" ${mixes[$mix]} --rate-spread 0.5 --hot-pixels "$hot" --hot-rate 50 --hot-rate-max 1000 \
-      --hot-fixed-polarity --seed "$seed" >/dev/null
+    if [ ! -f "$f" ]; then
+      # shellcheck disable=SC2086
+      "$cli" inject "$clean" "$f" ${mixes[$mix]} --rate-spread 0.5 --hot-pixels "$hot" --hot-rate 50 --hot-rate-max 1000 \
+        --hot-fixed-polarity --seed "$seed" >/dev/null
+      [ ! -f "$own" ] || tail -n +2 "$own" >>"$f.hot.csv"
+    fi
     streams+=("$f")
   done
 }
@@ -50,11 +56,16 @@ if [ "${LOOPED:-0}" = 1 ]; then
   seed=7100
   for rec in "emlb-demo-davis346/demo-01.aedat4 8" "aestream-davis346/davis.aedat4 30" "prophesee-expelliarmus/evt2_sample.raw 40"; do
     read -r path copies <<<"$rec"
-    name=$(basename "${path%.*}")
-    looped="$out/scenes/$name-x$copies.aedat4"
-    [ -f "$looped" ] || EVDENOISE="$cli" bench/looped-recording.sh "../shared/data/$path" "$copies" "$looped" >/dev/null
+    name=$(basename "${path%.*}") clean=../shared/data/$path
+    if [ "${RELABEL_OWN_DEFECTS:-1}" = 1 ]; then
+      clean="$out/scenes/$name-own-defects.h5"
+      [ -f "$clean" ] || EVDENOISE="$cli" datasets/own-defects.sh "../shared/data/$path" "$clean" >/dev/null
+      name+=-own-defects
+    fi
+    looped="$out/scenes/$name-x$copies.h5"
+    [ -f "$looped" ] || EVDENOISE="$cli" bench/looped-recording.sh "$clean" "$copies" "$looped" >/dev/null
     geometry=$("$cli" info "$looped" | awk '$1 == "geometry" { print $2 }')
-    add_mixes "$looped" "$out/streams/$name-x$copies" "${geometry%x*}" "${geometry#*x}"
+    add_mixes "$looped" "$out/streams/$name-x$copies" "${geometry%x*}" "${geometry#*x}" "$clean.defects.csv"
   done
 else
   seed=7000
