@@ -147,6 +147,10 @@ Runner add_model_command(CLI::App& app) {
       ->capture_default_str();
   operating->add_flag("--shift-cost-by-noise", a->operating.shift_cost_by_noise,
                       "scale the shift cost by the stream's share of noise as the probes and events give it (full on a stream of noise)");
+  operating->add_option("--shift-cost-noise-power", a->operating.noise_power,
+                        "with --shift-cost-by-noise: the share of noise raised to this power first (1: the share itself)")
+      ->check(CLI::Range(0.0, 64.0))
+      ->capture_default_str();
   operating->add_option("--max-shift", a->operating.max_shift, "how many logits the cut may move from the model's threshold at most")
       ->check(CLI::Range(0.f, OperatingPointParams::kNoShiftLimit))
       ->capture_default_str();
@@ -178,6 +182,9 @@ Runner add_model_command(CLI::App& app) {
                                                                            " --update-every " + std::to_string(a->operating.update_every) +
                                                                            " --shift-cost " + measure_text(a->operating.shift_cost, "%g") +
                                                                            (a->operating.shift_cost_by_noise ? " --shift-cost-by-noise" : "") +
+                                                                           (a->operating.shift_cost_by_noise && a->operating.noise_power != 1
+                                                                                ? " --shift-cost-noise-power " + measure_text(a->operating.noise_power, "%g")
+                                                                                : std::string()) +
                                                                            " --max-shift " + measure_text(a->operating.max_shift, "%g") +
                                                                            (a->operating.hot_memory.on()
                                                                                 ? " --hot-memory-min " + std::to_string(a->operating.hot_memory.min_removed) +

@@ -25,7 +25,7 @@ std::string exact_text(double v) {
 
 const std::vector<std::string>& OperatingPointParams::metadata_keys() {
   static const std::vector<std::string> keys{"operating_point", "probe_every", "probe_horizon_us", "probe_min", "probe_update_every",
-                                               "probe_shift_cost", "probe_shift_cost_by_noise", "probe_max_shift",
+                                               "probe_shift_cost", "probe_shift_cost_by_noise", "probe_shift_cost_noise_power", "probe_max_shift",
                                                "hot_memory_min_removed", "hot_memory_bin_us", "hot_memory_min_share"};
   return keys;
 }
@@ -38,6 +38,7 @@ void OperatingPointParams::to_metadata(std::map<std::string, std::string>& meta)
   meta["probe_update_every"] = std::to_string(update_every);
   if (shift_cost != 0) meta["probe_shift_cost"] = exact_text(shift_cost);
   if (shift_cost_by_noise) meta["probe_shift_cost_by_noise"] = "1";
+  if (shift_cost_by_noise && noise_power != 1) meta["probe_shift_cost_noise_power"] = exact_text(noise_power);
   if (max_shift < kNoShiftLimit) meta["probe_max_shift"] = exact_text(max_shift);
   if (hot_memory.on()) {
     meta["hot_memory_min_removed"] = std::to_string(hot_memory.min_removed);
@@ -58,6 +59,7 @@ std::optional<OperatingPointParams> OperatingPointParams::from_metadata(const st
   p.shift_cost = metadata_real(meta, "probe_shift_cost", 0.0, 0.0, 1.0);
   if (const double by_noise = metadata_real(meta, "probe_shift_cost_by_noise", 0.0, 0.0, 1.0); by_noise == 1.0) p.shift_cost_by_noise = true;
   else if (by_noise != 0.0) throw std::invalid_argument("metadata 'probe_shift_cost_by_noise' must be 0 or 1");
+  p.noise_power = metadata_real(meta, "probe_shift_cost_noise_power", 1.0, 0.0, 64.0);
   p.max_shift = static_cast<float>(metadata_real(meta, "probe_max_shift", kNoShiftLimit, 0.0, kNoShiftLimit));
   if (meta.count("hot_memory_min_removed")) {
     const char* what = "the model has a hot-pixel memory";

@@ -38,6 +38,10 @@ struct OperatingPointParams {
   // events below the probes' median over the probes' half): full on a stream of noise, where it
   // is needed, and a fraction of it where most events are signal and the gain is steep.
   bool shift_cost_by_noise = false;
+  // With shift_cost_by_noise: the share raised to this power first (1: the share itself), so that
+  // a power above 1 keeps the full cost on a stream of noise and lets a stream with some signal,
+  // whose share the histograms may overstate on a sensor the network never saw, move more freely.
+  double noise_power = 1;
   HotPixelMemoryParams hot_memory{};
   bool operator==(const OperatingPointParams&) const = default;
 

@@ -88,7 +88,7 @@ void AdaptiveThreshold::update(std::int64_t t) {
   const double* cost = shift_cost_.data();
   std::array<double, kPaddedEdges> scaled_cost;
   if (params_.shift_cost_by_noise) {
-    const double share = noise_share(below_events, events_total, below_probes, probes_total);
+    const double share = std::pow(noise_share(below_events, events_total, below_probes, probes_total), params_.noise_power);
     for (std::size_t b = 0; b < kPaddedEdges; ++b) scaled_cost[b] = shift_cost_[b] * share;
     cost = scaled_cost.data();
   }

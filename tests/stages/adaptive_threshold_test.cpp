@@ -75,6 +75,22 @@ TEST(AdaptiveThreshold, AShiftCostByTheShareOfNoiseLetsTheCutMoveWhereMostEvents
   EXPECT_EQ(settle(0.02, true), 3.f);
 }
 
+// The share raised to a power: at half signal the share-scaled cost still holds the cut more than
+// a logit short of the crossing; raised to the 8th power it lets the cut reach it, while on a
+// stream of noise (2 % signal) it is still nearly the full cost and holds the cut where that does.
+TEST(AdaptiveThreshold, AShareRaisedToAPowerFreesStreamsWithSignalAndStillHoldsNoise) {
+  const auto settle = [](double signal_share, double power) {
+    OperatingPointParams params;
+    params.shift_cost = 0.3;
+    params.shift_cost_by_noise = true;
+    params.noise_power = power;
+    return settled_cut(params, signal_share);
+  };
+  EXPECT_GT(settle(0.5, 1.0), 1.f);
+  EXPECT_NEAR(settle(0.5, 8.0), 0.f, 0.5f);
+  EXPECT_EQ(settle(0.02, 8.0), 3.f);
+}
+
 TEST(AdaptiveThreshold, KeepsTheModelsThresholdUntilEnoughProbesCame) {
   OperatingPointParams params;
   params.min_probes = 1000;
@@ -239,7 +255,8 @@ TEST(AdaptiveThreshold, ModelFilesCarryTheOperatingPoint) {
   EXPECT_EQ(meta.at("operating_point"), "adaptive");
   for (const auto& [key, bad] : std::vector<std::pair<std::string, std::string>>{{"operating_point", "sometimes"}, {"probe_every", "0"}, {"probe_horizon_us", "x"},
                                                                                            {"probe_shift_cost", "-1"}, {"probe_max_shift", "cheap"},
-                                                                                           {"probe_shift_cost_by_noise", "0.5"}}) {
+                                                                                           {"probe_shift_cost_by_noise", "0.5"},
+                                                                                           {"probe_shift_cost_noise_power", "-1"}}) {
     auto broken = meta;
     broken[key] = bad;
     EXPECT_THROW(OperatingPointParams::from_metadata(broken), std::invalid_argument) << key << " = " << bad;
@@ -254,6 +271,11 @@ TEST(AdaptiveThreshold, ModelFilesCarryTheOperatingPoint) {
   by_noise.shift_cost_by_noise = true;
   EXPECT_EQ(model.with_operating_point(by_noise).spec().operating_point, by_noise);
   EXPECT_EQ(model.with_operating_point(by_noise).tensors().metadata.at("probe_shift_cost_by_noise"), "1");
+  EXPECT_FALSE(model.with_operating_point(by_noise).tensors().metadata.count("probe_shift_cost_noise_power"));  // 1: as before
+  OperatingPointParams by_power = by_noise;
+  by_power.noise_power = 4;
+  EXPECT_EQ(model.with_operating_point(by_power).spec().operating_point, by_power);
+  EXPECT_EQ(OperatingPointParams::from_metadata(model.with_operating_point(by_power).tensors().metadata)->noise_power, 4.0);
   meta.erase("probe_min");
   EXPECT_THROW(OperatingPointParams::from_metadata(meta), std::invalid_argument);
   EXPECT_FALSE(OperatingPointParams::from_metadata({{"operating_point", "fixed"}}));
