@@ -149,11 +149,16 @@ TEST(AdaptiveThreshold, AsksForTheTimeOnlyWhenTheCutIsRecomputed) {
 
 // The cut is recomputed in vectors as wide as the CPU has; at every recomputation it is the edge
 // the plain definition gives (histograms that decay, the first edge of the greatest gain less its
-// shift cost, the cost scaled by the noise share or not), computed here in scalar double
-// arithmetic in the same order.
+// shift cost, the cost scaled by the noise share or not, that share at a power),
+// computed here in scalar double arithmetic in the same order.
 TEST(AdaptiveThreshold, TheCutIsThePlainDefinitionsAtEveryRecomputation) {
-  for (const bool by_noise : {false, true}) {
+  struct Variant {
+    bool by_noise;
+    double power;
+  };
+  for (const auto [by_noise, power] : {Variant{false, 1}, Variant{true, 1}, Variant{true, 2}}) {
     OperatingPointParams params;
+    params.noise_power = power;
     params.min_probes = 16;
     params.update_every = 64;
     params.horizon_us = 20'000;
@@ -198,13 +203,15 @@ TEST(AdaptiveThreshold, TheCutIsThePlainDefinitionsAtEveryRecomputation) {
         below_p[b + 1] = below_p[b] + probes[b];
       }
       if (probes_seen >= params.min_probes) {
-        // With the cost by noise: the events' share below the probes' median over the probes' share there.
+        // With the cost by noise: the events' share below the probes' median over the probes' share
+        // there, raised to the power.
         double noise_share = 1;
         if (by_noise) {
-          std::size_t median = 0;
-          while (median < kBins && below_p[median] < 0.5 * below_p[kBins]) ++median;
-          const double probes_below = below_p[median] / below_p[kBins];
-          if (probes_below > 0) noise_share = std::min(1.0, below_e[median] / below_e[kBins] / probes_below);
+          std::size_t at = 0;
+          while (at < kBins && below_p[at] < 0.5 * below_p[kBins]) ++at;
+          const double probes_below = below_p[at] / below_p[kBins];
+          if (probes_below > 0) noise_share = std::min(1.0, below_e[at] / below_e[kBins] / probes_below);
+          noise_share = std::pow(noise_share, power);
         }
         int best_bin = -1;
         double best = -std::numeric_limits<double>::infinity();
@@ -217,7 +224,7 @@ TEST(AdaptiveThreshold, TheCutIsThePlainDefinitionsAtEveryRecomputation) {
         }
         cut = best_bin < 0 ? fixed : edge(best_bin);
       }
-      ASSERT_EQ(threshold.cut(), cut) << "after event " << i << (by_noise ? ", cost by noise" : "");
+      ASSERT_EQ(threshold.cut(), cut) << "after event " << i << (by_noise ? ", cost by noise" : "") << ", power " << power;
       moved += cut != fixed;
     }
     EXPECT_GT(moved, 100) << by_noise;  // the cut did move, so the comparison was not of the fixed threshold alone
