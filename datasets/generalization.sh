@@ -127,7 +127,8 @@ table="$out/${tag:-generalization}.md"
       jq -r --arg rec "$(name_of "$rec")" --arg mix "$mix" '
         def pct: if . == null then "-" else (. * 1000 | round) as $v | "\($v / 10 | floor).\($v % 10)" end;
         def f3: if . == null then "-" else (. * 1000 | round / 1000 | tostring) end;
-        def pts: if . == null then "-" else (. * 1000 | round / 10) as $v | (if $v >= 0 then "+" else "" end) + ($v | tostring) end;
+        # + 0: a margin that rounds to -0 prints as +0.
+        def pts: if . == null then "-" else (. * 1000 | round / 10 + 0) as $v | (if $v >= 0 then "+" else "" end) + ($v | tostring) end;
         "| \($rec) | \($mix) | \(.model.score | pct) % (\(.model.TPR | f3) / \(.model.TNR | f3)), \(.model.AUC | f3) | \(.model.hot_removed_share | pct) % of \(.model.hot_events) | \(.train_tuned.filter) \(.train_tuned.swept) \(.train_tuned.value): \(.train_tuned.score | pct) % | \(.oracle.filter) \(.oracle.swept) \(.oracle.value): \(.oracle.score | pct) % | \(.highest_filter_auc.AUC | f3) (\(.highest_filter_auc.filter)) | \(.margin_over_train_tuned | pts) | \(.margin_over_oracle | pts) |"
       ' "$scored/$(name_of "$rec")-$mix.eval/transfer.json"
     done
