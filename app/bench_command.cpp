@@ -222,13 +222,24 @@ void write_latency_png(const std::string& path, const std::vector<PacedResult>& 
   write_charts_png(path, {chart});
 }
 
+// The results as JSON into `path` (none when empty); a file that cannot be written is an error
+// that names it, not a run that seems to have saved what it measured.
+void write_results(const std::string& path, const nlohmann::json& out) {
+  if (path.empty()) return;
+  std::ofstream file(path);
+  file << out.dump(2) << "\n";
+  file.close();
+  if (!file) throw std::runtime_error(path + ": cannot write the bench's results");
+  std::printf("\nresults written to %s\n", path.c_str());
+}
+
 }  // namespace
 
 Runner add_bench_command(CLI::App& app) {
   auto* cmd = app.add_subcommand("bench", "end-to-end throughput and latency of the pipeline on a looped recording");
   struct Args {
     std::string in = "../shared/data/emlb-demo-davis346/demo-01.aedat4";
-    std::string json = "bench.json";
+    std::string json;  // none unless asked
     std::uint64_t events = 10'000'000;
     std::uint64_t sequential_events = 1'000'000;
     std::vector<std::string> modes{"sequential", "batch"};
@@ -250,7 +261,7 @@ Runner add_bench_command(CLI::App& app) {
   cmd->add_option("--modes", a->modes, "modes to run")->capture_default_str();
   cmd->add_option("--thread-counts", a->threads, "thread counts to run")->capture_default_str();
   cmd->add_option("--repeat", a->repeat, "rounds over all configurations; the median round is reported")->check(CLI::Range(1, 100))->capture_default_str();
-  cmd->add_option("--json", a->json, "write the results here")->capture_default_str();
+  cmd->add_option("--json", a->json, "also write the results to this file, as JSON");
   cmd->add_option("--rate", a->rate, "paced: events arrive at this many per second (batch mode, --threads, --overload)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--load", a->load, "paced: at these percentages of the capacity, measured first unpaced (e.g. 25 50 90 150)")
@@ -264,6 +275,8 @@ Runner add_bench_command(CLI::App& app) {
   a->reader.add_to(*cmd);
   a->denoiser.add_to(*cmd);
   return [a]() {
+    // A results file that cannot be written fails now, not after the minutes of the run.
+    if (!a->json.empty() && !std::ofstream(a->json, std::ios::app)) throw std::runtime_error(a->json + ": cannot write the bench's results");
     auto reader = open_reader(a->in, a->reader.options());
     const Geometry geometry = reader->geometry();
     EventChunk recording, chunk;
@@ -413,8 +426,8 @@ Runner add_bench_command(CLI::App& app) {
       write_latency_png(a->histogram, runs,
                         decider + ", overload " + policy + ", " + threads_said + ", " +
                             std::filesystem::path(a->in).filename().string());
-      std::ofstream(a->json) << out.dump(2) << "\n";
-      std::printf("\nresults written to %s, the latency histogram to %s\n", a->json.c_str(), a->histogram.c_str());
+      write_results(a->json, out);
+      std::printf("\nthe latency histogram written to %s\n", a->histogram.c_str());
       return 0;
     }
     for (int round = 0; round < a->repeat; ++round)
@@ -459,8 +472,8 @@ Runner add_bench_command(CLI::App& app) {
         out["scaling"].push_back({{"mode", mode}, {"threads", c.threads}, {"over_threads", base->threads}, {"ratio_median", m}, {"ratios", ratios}});
       }
     }
-    std::ofstream(a->json) << out.dump(2) << "\n";
-    std::printf("\nresults written to %s (peak RSS: the process's, during the run; it includes the recording held in memory)\n", a->json.c_str());
+    write_results(a->json, out);
+    std::printf("\n(peak RSS: the process's, during the run; it includes the recording held in memory)\n");
     return 0;
   };
 }

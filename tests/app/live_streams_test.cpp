@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdint>
+#include <filesystem>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <string>
@@ -119,6 +120,24 @@ TEST(LiveStreams, BenchSeesTheTimesTheProgramWasNotRun) {
 }
 
 // Every format that streams goes through a pipe both ways and reads back as the file it came from.
+// The bench writes its JSON only when asked (nothing is left in the working directory otherwise),
+// and a results path it cannot write fails at once, naming it, before any run.
+TEST(Bench, WritesItsJsonOnlyWhenAskedAndRefusesAPathItCannotWrite) {
+  ScratchDir dir;
+  const std::string recording = recordings(dir).front();
+  const std::string quick = " bench '" + recording + "' --modes batch --thread-counts 1 --repeat 1 --events 20000";
+  ASSERT_EQ(run_command("cd " + dir.file("") + " && " + kCli + quick + " >/dev/null 2>&1"), 0);
+  EXPECT_FALSE(std::filesystem::exists(dir.file("bench.json")));
+  const std::string json = dir.file("results.json");
+  ASSERT_EQ(run_cli(quick.substr(1) + " --json " + json), 0);
+  EXPECT_EQ(nlohmann::json::parse(read_bytes(json)).at("results").size(), 1u);
+  std::string said;
+  const std::string unwritable = dir.file("no-such-dir/results.json");
+  EXPECT_NE(run_command(kCli + quick + " --json " + unwritable + " 2>&1", &said), 0);
+  EXPECT_NE(said.find(unwritable + ": cannot write"), std::string::npos) << said;
+  EXPECT_EQ(said.find("| batch"), std::string::npos) << "it ran before failing:\n" << said;
+}
+
 TEST(LiveStreams, EveryStreamableFormatGoesThroughAPipe) {
   ScratchDir dir;
   const std::string recording = recordings(dir)[0];
