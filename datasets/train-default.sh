@@ -11,8 +11,9 @@
 #   3. its decision at an adaptive operating point (`evdenoise model operating-point ... adaptive`):
 #      a probe per 64 events, the cut adapting from the 32nd probe on (step 22), and a cost of
 #      0.05 per logit for moving the cut from the fixed threshold of 0.5 (the best overall
-#      accuracy on the benchmark set's train split among 0.5, 0.55, 0.6 and 0.65), times the stream's share of noise, chosen on networks trained with one
-#      sensor left out (docs/generalization.md, steps 5, 13 and 19); and a hot-pixel memory after the cut (a pixel
+#      accuracy on the benchmark set's train split among 0.5, 0.55, 0.6 and 0.65), times the
+#      stream's share of noise, chosen on networks trained with one sensor left out
+#      (docs/generalization.md, steps 5, 13, 19 and 22); and a hot-pixel memory after the cut (a pixel
 #      with at least 40 of its events removed by the model over two bins of 524 ms, and at least
 #      33 % of them, loses the rest: stages/hot_pixel_memory.hpp), chosen on long simulated
 #      streams and looped training recordings (datasets/long-validation.sh; docs/generalization.md,

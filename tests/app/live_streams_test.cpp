@@ -119,7 +119,6 @@ TEST(LiveStreams, BenchSeesTheTimesTheProgramWasNotRun) {
   EXPECT_NE(read_bytes(said).find("CPU gaps > 10 ms"), std::string::npos);  // half the default budget
 }
 
-// Every format that streams goes through a pipe both ways and reads back as the file it came from.
 // The bench writes its JSON only when asked (nothing is left in the working directory otherwise),
 // and a results path it cannot write fails at once, naming it, before any run.
 TEST(Bench, WritesItsJsonOnlyWhenAskedAndRefusesAPathItCannotWrite) {
@@ -138,6 +137,7 @@ TEST(Bench, WritesItsJsonOnlyWhenAskedAndRefusesAPathItCannotWrite) {
   EXPECT_EQ(said.find("| batch"), std::string::npos) << "it ran before failing:\n" << said;
 }
 
+// Every format that streams goes through a pipe both ways and reads back as the file it came from.
 TEST(LiveStreams, EveryStreamableFormatGoesThroughAPipe) {
   ScratchDir dir;
   const std::string recording = recordings(dir)[0];
